@@ -1,0 +1,48 @@
+// The cald program: parses the command line, runs one subcommand, and is the only place that
+// catches exceptions, prints errors and picks the exit code:
+//   0 ok, 1 usage, 2 I/O, 3 invalid mesh, 4 numerical failure.
+
+#include <fmt/format.h>
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "cald/core/errors.h"
+#include "commands.h"
+
+int main(int argc, char** argv) {
+    using namespace cald::app;
+    CLI::App app{"cald: spherical mapping and SPHARM shape models for closed genus-zero surfaces"};
+    app.set_version_flag("--version", "cald 0.1.0");
+    app.require_subcommand(1);
+    Action action;
+    add_check_command(app, action);
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        const int code = app.exit(e);
+        return code == 0 ? exit_ok : exit_usage;
+    }
+    try {
+        return action ? action() : exit_usage;
+    } catch (const cald::IoError& e) {
+        std::cerr << "cald: error: " << e.what() << "\n";
+        return exit_io;
+    } catch (const cald::InvalidMeshError& e) {
+        std::cerr << "cald: invalid mesh: " << e.what() << "\n";
+        return exit_invalid_mesh;
+    } catch (const cald::InvalidArgumentError& e) {
+        std::cerr << "cald: invalid argument: " << e.what() << "\n";
+        return exit_usage;
+    } catch (const cald::NumericalError& e) {
+        std::cerr << "cald: numerical failure: " << e.what() << "\n";
+        return exit_numerical;
+    } catch (const std::bad_alloc&) {
+        std::cerr << "cald: out of memory\n";
+        return exit_numerical;
+    } catch (const std::exception& e) {
+        std::cerr << "cald: internal error: " << e.what() << "\n";
+        return exit_numerical;
+    }
+}

@@ -1,0 +1,7 @@
+# Benchmarks: measured, never asserted; not part of the default test run.
+find_package(benchmark REQUIRED)
+
+add_executable(bench_check bench_check.cpp)
+target_link_libraries(bench_check PRIVATE cald::cald benchmark::benchmark cald_warnings)
+target_compile_definitions(bench_check PRIVATE
+    CALD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,38 @@
+# The library, one target per module so the dependency direction stays visible:
+#   core  <- io
+#   core  <- param <- sh <- remesh   (later issues)
+# core depends on Eigen only; io adds zlib and libgiftiio; nothing here prints or exits.
+
+add_library(cald_core
+    core/check.cpp
+    core/errors.cpp
+    core/genus_zero_mesh.cpp
+    core/geometry.cpp
+    core/polygon.cpp
+    core/shapes.cpp
+    core/topology.cpp)
+add_library(cald::core ALIAS cald_core)
+target_include_directories(cald_core PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>)
+target_link_libraries(cald_core PUBLIC Eigen3::Eigen PRIVATE cald_warnings)
+
+add_library(cald_io
+    io/mesh_io.cpp
+    io/detail/file_bytes.cpp
+    io/detail/mesh_builder.cpp
+    io/detail/parse.cpp
+    io/formats/byu.cpp
+    io/formats/freesurfer.cpp
+    io/formats/gifti.cpp
+    io/formats/obj.cpp
+    io/formats/off.cpp
+    io/formats/ply.cpp
+    io/formats/stl.cpp
+    io/formats/vtk.cpp)
+add_library(cald::io ALIAS cald_io)
+target_link_libraries(cald_io PUBLIC cald_core PRIVATE ZLIB::ZLIB GIFTI::GIFTI cald_warnings)
+
+# Everything cald offers, for users of the library.
+add_library(cald INTERFACE)
+add_library(cald::cald ALIAS cald)
+target_link_libraries(cald INTERFACE cald_core cald_io)

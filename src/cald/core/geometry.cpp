@@ -1,0 +1,87 @@
+#include "cald/core/geometry.h"
+
+#include <Eigen/Geometry>
+
+namespace cald {
+namespace {
+
+Eigen::Vector3d corner(const TriMesh& m, Eigen::Index f, int k) {
+    return m.V.row(m.F(f, k)).transpose();
+}
+
+Eigen::Vector3d doubled_area_vector(const TriMesh& m, Eigen::Index f) {
+    const Eigen::Vector3d a = corner(m, f, 0);
+    return (corner(m, f, 1) - a).cross(corner(m, f, 2) - a);
+}
+
+}  // namespace
+
+Eigen::VectorXd face_areas(const TriMesh& mesh) {
+    Eigen::VectorXd areas(mesh.num_faces());
+    for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
+        areas(f) = 0.5 * doubled_area_vector(mesh, f).norm();
+    }
+    return areas;
+}
+
+Eigen::Matrix<double, Eigen::Dynamic, 3> face_normals(const TriMesh& mesh) {
+    Eigen::Matrix<double, Eigen::Dynamic, 3> normals(mesh.num_faces(), 3);
+    for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
+        const Eigen::Vector3d n = doubled_area_vector(mesh, f);
+        const double len = n.norm();
+        normals.row(f) = len > 0.0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
+    }
+    return normals;
+}
+
+Eigen::Matrix<double, Eigen::Dynamic, 3> vertex_normals(const TriMesh& mesh) {
+    Eigen::Matrix<double, Eigen::Dynamic, 3> normals =
+        Eigen::Matrix<double, Eigen::Dynamic, 3>::Zero(mesh.num_vertices(), 3);
+    for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
+        const Eigen::RowVector3d n = doubled_area_vector(mesh, f).transpose();
+        for (int k = 0; k < 3; ++k) normals.row(mesh.F(f, k)) += n;
+    }
+    for (Eigen::Index v = 0; v < normals.rows(); ++v) {
+        const double len = normals.row(v).norm();
+        if (len > 0.0) normals.row(v) /= len;
+    }
+    return normals;
+}
+
+double surface_area(const TriMesh& mesh) { return face_areas(mesh).sum(); }
+
+double signed_volume(const TriMesh& mesh) {
+    double six_volume = 0.0;
+    for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
+        six_volume += corner(mesh, f, 0).dot(corner(mesh, f, 1).cross(corner(mesh, f, 2)));
+    }
+    return six_volume / 6.0;
+}
+
+Eigen::Matrix<double, Eigen::Dynamic, 3> face_edge_lengths(const TriMesh& mesh) {
+    Eigen::Matrix<double, Eigen::Dynamic, 3> lengths(mesh.num_faces(), 3);
+    for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
+        for (int k = 0; k < 3; ++k) {
+            lengths(f, k) = (corner(mesh, f, (k + 1) % 3) - corner(mesh, f, k)).norm();
+        }
+    }
+    return lengths;
+}
+
+Eigen::Vector3d surface_centroid(const TriMesh& mesh) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    double total = 0.0;
+    for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
+        const double area = 0.5 * doubled_area_vector(mesh, f).norm();
+        sum += area * (corner(mesh, f, 0) + corner(mesh, f, 1) + corner(mesh, f, 2)) / 3.0;
+        total += area;
+    }
+    return total > 0.0 ? Eigen::Vector3d(sum / total) : Eigen::Vector3d::Zero();
+}
+
+double bounding_box_diagonal(const TriMesh& mesh) {
+    if (mesh.num_vertices() == 0) return 0.0;
+    return (mesh.V.colwise().maxCoeff() - mesh.V.colwise().minCoeff()).norm();
+}
+
+}  // namespace cald

@@ -1,0 +1,28 @@
+#pragma once
+// Basic measures of a triangle mesh. All take the mesh as given (no check), so they also serve
+// check_mesh on broken input; non-finite coordinates give non-finite results.
+
+#include <Eigen/Core>
+
+#include "cald/core/trimesh.h"
+
+namespace cald {
+
+/// Area of each face (#F).
+[[nodiscard]] Eigen::VectorXd face_areas(const TriMesh& mesh);
+/// Unit normal of each face (#F by 3), zero for a face of zero area.
+[[nodiscard]] Eigen::Matrix<double, Eigen::Dynamic, 3> face_normals(const TriMesh& mesh);
+/// Area-weighted unit normal of each vertex (#V by 3), zero for a vertex used by no face.
+[[nodiscard]] Eigen::Matrix<double, Eigen::Dynamic, 3> vertex_normals(const TriMesh& mesh);
+/// Sum of face areas.
+[[nodiscard]] double surface_area(const TriMesh& mesh);
+/// Signed enclosed volume (divergence theorem); positive when the faces point outward.
+[[nodiscard]] double signed_volume(const TriMesh& mesh);
+/// Length of each edge of each face: entry (f, k) is |V(F(f, k+1)) - V(F(f, k))|.
+[[nodiscard]] Eigen::Matrix<double, Eigen::Dynamic, 3> face_edge_lengths(const TriMesh& mesh);
+/// Area-weighted centroid of the surface.
+[[nodiscard]] Eigen::Vector3d surface_centroid(const TriMesh& mesh);
+/// Length of the diagonal of the axis-aligned bounding box of the vertices (0 for no vertex).
+[[nodiscard]] double bounding_box_diagonal(const TriMesh& mesh);
+
+}  // namespace cald

@@ -1,0 +1,42 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Real meshes live in ../shared/data beside the checkout; tests that need them skip without it.
+set(CALD_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Folder with the shared test meshes (meshes/, bad/, formats/)")
+
+function(cald_test name)
+    add_executable(${name} ${ARGN})
+    target_link_libraries(${name} PRIVATE cald::cald GTest::gtest GTest::gtest_main cald_warnings)
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+    target_compile_definitions(${name} PRIVATE
+        CALD_TEST_DATA_DIR="${CALD_TEST_DATA_DIR}"
+        CALD_EXECUTABLE="$<TARGET_FILE:cald_app>")
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+cald_test(test_core
+    core/test_check.cpp
+    core/test_genus_zero_mesh.cpp
+    core/test_geometry.cpp
+    core/test_polygon.cpp
+    core/test_shapes.cpp
+    core/test_topology.cpp)
+
+cald_test(test_io
+    io/test_byu.cpp
+    io/test_freesurfer.cpp
+    io/test_gifti.cpp
+    io/test_malformed.cpp
+    io/test_mesh_io.cpp
+    io/test_obj.cpp
+    io/test_off.cpp
+    io/test_ply.cpp
+    io/test_real_files.cpp
+    io/test_roundtrip.cpp
+    io/test_stl.cpp
+    io/test_vtk.cpp)
+
+cald_test(test_apps apps/test_cli.cpp)
+target_link_libraries(test_apps PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(test_apps cald_app)
