@@ -21,7 +21,14 @@ cald_test(test_core
     core/test_geometry.cpp
     core/test_polygon.cpp
     core/test_shapes.cpp
+    core/test_sphere.cpp
     core/test_topology.cpp)
+
+cald_test(test_sh sh/test_basis.cpp)
+
+cald_test(test_param
+    param/test_cald.cpp
+    param/test_metrics.cpp)
 
 cald_test(test_io
     io/test_byu.cpp

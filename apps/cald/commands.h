@@ -21,5 +21,6 @@ enum ExitCode : int {
 using Action = std::function<int()>;
 
 void add_check_command(CLI::App& app, Action& action);
+void add_map_command(CLI::App& app, Action& action);
 
 }  // namespace cald::app

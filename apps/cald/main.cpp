@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     Action action;
     add_check_command(app, action);
+    add_map_command(app, action);
 
     try {
         app.parse(argc, argv);

@@ -1,7 +1,8 @@
 # The library, one target per module so the dependency direction stays visible:
-#   core  <- io
-#   core  <- param <- sh <- remesh   (later issues)
-# core depends on Eigen only; io adds zlib and libgiftiio; nothing here prints or exits.
+#   core <- io
+#   core <- sh <- param <- remesh (later)
+# core and sh depend on Eigen only, param adds CHOLMOD, io adds zlib and libgiftiio; nothing
+# here prints or exits.
 
 add_library(cald_core
     core/check.cpp
@@ -10,6 +11,7 @@ add_library(cald_core
     core/geometry.cpp
     core/polygon.cpp
     core/shapes.cpp
+    core/sphere.cpp
     core/topology.cpp)
 add_library(cald::core ALIAS cald_core)
 target_include_directories(cald_core PUBLIC
@@ -32,7 +34,24 @@ add_library(cald_io
 add_library(cald::io ALIAS cald_io)
 target_link_libraries(cald_io PUBLIC cald_core PRIVATE ZLIB::ZLIB GIFTI::GIFTI cald_warnings)
 
+add_library(cald_sh
+    sh/basis.cpp
+    sh/fit.cpp)
+add_library(cald::sh ALIAS cald_sh)
+target_link_libraries(cald_sh PUBLIC cald_core PRIVATE cald_warnings)
+
+add_library(cald_param
+    param/area_ratio.cpp
+    param/cald.cpp
+    param/global_smoothing.cpp
+    param/harmonic.cpp
+    param/initial_map.cpp
+    param/local_smoothing.cpp
+    param/metrics.cpp)
+add_library(cald::param ALIAS cald_param)
+target_link_libraries(cald_param PUBLIC cald_core cald_sh PRIVATE CHOLMOD::CHOLMOD cald_warnings)
+
 # Everything cald offers, for users of the library.
 add_library(cald INTERFACE)
 add_library(cald::cald ALIAS cald)
-target_link_libraries(cald INTERFACE cald_core cald_io)
+target_link_libraries(cald INTERFACE cald_core cald_io cald_sh cald_param)

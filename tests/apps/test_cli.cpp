@@ -106,7 +106,7 @@ TEST(CliTest, BadUsageExitsOne) {
 }
 
 TEST(CliTest, EverySubcommandHasHelp) {
-    for (const std::string sub : {"", "check "}) {
+    for (const std::string sub : {"", "check ", "map "}) {
         const Outcome r = cald(sub + "--help");
         EXPECT_EQ(r.code, 0) << sub;
         EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub << r.out;
@@ -120,6 +120,72 @@ TEST(CliTest, FailedReportWriteLeavesNoFile) {
                            quote((dir / "no/such/r.json").string()));
     EXPECT_EQ(r.code, 2);
     EXPECT_NE(r.err.find("r.json"), std::string::npos) << r.err;
+}
+
+TEST(CliTest, MapWritesAUnitSphereMeshWithTheInputFacesAndAReport) {
+    const test::TempDir dir;
+    TriMesh input = ellipsoid({2.0, 1.0, 0.7}, 2);
+    input.F.col(1).swap(input.F.col(2));  // inward: written back with the faces as given
+    write_mesh(dir / "e.ply", input);
+    const Outcome r =
+        cald("map -q " + quote((dir / "e.ply").string()) + " -o " +
+             quote((dir / "s.off").string()) + " --report " + quote((dir / "r.json").string()) +
+             " --coordinates " + quote((dir / "c.csv").string()));
+    ASSERT_EQ(r.code, 0) << r.out << r.err;
+    EXPECT_NE(r.out.find("final    Ca"), std::string::npos) << r.out;
+    const TriMesh sphere = read_mesh(dir / "s.off").mesh;
+    EXPECT_EQ(sphere.F, input.F);
+    EXPECT_NEAR((sphere.V.rowwise().norm().array() - 1.0).abs().maxCoeff(), 0.0, 1e-12);
+    const auto j = nlohmann::json::parse(slurp(dir / "r.json"));
+    for (const char* field : {"method", "vertices", "faces", "seconds", "iterations", "converged",
+                              "initial", "final", "initial_map", "history"}) {
+        EXPECT_TRUE(j.contains(field)) << field;
+    }
+    EXPECT_EQ(j.at("method"), "cald");
+    EXPECT_TRUE(j.at("reoriented").get<bool>());
+    for (const char* metric : {"area_distortion", "area_distortion_object_weighted",
+                               "length_distortion", "worst_length_distortion", "flipped_triangles",
+                               "mean_abs_log_area_ratio", "angle_distortion_deg"}) {
+        EXPECT_TRUE(j.at("final").contains(metric)) << metric;
+    }
+    EXPECT_EQ(j.at("final").at("flipped_triangles"), 0);
+    EXPECT_NE(slurp(dir / "c.csv").find("vertex,theta,phi"), std::string::npos);
+}
+
+TEST(CliTest, MapIsDeterministicByteForByte) {
+    const test::TempDir dir;
+    write_mesh(dir / "e.off", ellipsoid({1.5, 1.0, 1.0}, 2));
+    for (const char* name : {"a.off", "b.off"}) {
+        ASSERT_EQ(cald("map -q " + quote((dir / "e.off").string()) + " -o " +
+                       quote((dir / name).string()))
+                      .code,
+                  0);
+    }
+    EXPECT_EQ(slurp(dir / "a.off"), slurp(dir / "b.off"));
+}
+
+TEST(CliTest, MapRefusesAMeshThatFailsTheCheckBeforeAnyWork) {
+    const test::TempDir dir;
+    write_mesh(dir / "t.off", torus(2.0, 0.5, 16, 8));
+    const Outcome r =
+        cald("map " + quote((dir / "t.off").string()) + " -o " + quote((dir / "s.off").string()));
+    EXPECT_EQ(r.code, 3) << r.err;
+    EXPECT_NE(r.err.find("genus 1"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "s.off"));
+}
+
+TEST(CliTest, MapAblationsRun) {
+    const test::TempDir dir;
+    write_mesh(dir / "e.off", ellipsoid({2.0, 1.0, 1.0}, 2));
+    for (const std::string flags : {"--init-only", "--no-global", "--no-local"}) {
+        const Outcome r = cald("map -q " + flags + " " + quote((dir / "e.off").string()) + " -o " +
+                               quote((dir / "s.off").string()));
+        EXPECT_EQ(r.code, 0) << flags << r.err;
+    }
+    EXPECT_EQ(cald("map -q --method nope " + quote((dir / "e.off").string()) + " -o " +
+                   quote((dir / "s.off").string()))
+                  .code,
+              1);
 }
 
 // The verdict on the whole shared corpus, as the foundation issue asks of `cald check`.

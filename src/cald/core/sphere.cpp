@@ -1,0 +1,69 @@
+#include "cald/core/sphere.h"
+
+#include <cmath>
+#include <numbers>
+
+#include <Eigen/Geometry>
+
+namespace cald {
+
+Eigen::Vector2d to_spherical(const Eigen::Vector3d& point) {
+    const double r = point.norm();
+    if (r == 0.0) return {0.0, 0.0};
+    const double theta = std::acos(std::clamp(point.z() / r, -1.0, 1.0));
+    double phi = std::atan2(point.y(), point.x());
+    if (phi < 0.0) phi += 2.0 * std::numbers::pi;
+    return {theta, phi};
+}
+
+Eigen::Vector3d from_spherical(double theta, double phi) {
+    const double s = std::sin(theta);
+    return {s * std::cos(phi), s * std::sin(phi), std::cos(theta)};
+}
+
+double spherical_triangle_area(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                               const Eigen::Vector3d& c) {
+    const double det = a.dot(b.cross(c));
+    const double denominator = 1.0 + a.dot(b) + b.dot(c) + c.dot(a);
+    return 2.0 * std::atan2(det, denominator);
+}
+
+Eigen::VectorXd spherical_face_areas(const Vertices& sphere, const Faces& faces) {
+    Eigen::VectorXd areas(faces.rows());
+    for (Eigen::Index f = 0; f < faces.rows(); ++f) {
+        areas(f) = spherical_triangle_area(sphere.row(faces(f, 0)), sphere.row(faces(f, 1)),
+                                           sphere.row(faces(f, 2)));
+    }
+    return areas;
+}
+
+double spherical_corner_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                              const Eigen::Vector3d& c) {
+    // Tangents at a of the arcs towards b and c; their angle is the corner angle.
+    const Eigen::Vector3d tb = b - a.dot(b) * a;
+    const Eigen::Vector3d tc = c - a.dot(c) * a;
+    return std::atan2(tb.cross(tc).norm(), tb.dot(tc));
+}
+
+Eigen::Matrix3d rotation_to_north_pole(const Eigen::Vector3d& from) {
+    const Eigen::Vector3d north = Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d p = from.normalized();
+    const Eigen::Vector3d axis = p.cross(north);
+    const double s = axis.norm();
+    const double c = p.dot(north);
+    if (s < 1e-15) {
+        return c > 0.0
+                   ? Eigen::Matrix3d::Identity()
+                   : Eigen::Matrix3d(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()));
+    }
+    return Eigen::AngleAxisd(std::atan2(s, c), axis / s).toRotationMatrix();
+}
+
+void normalize_rows(Vertices& points) {
+    for (Eigen::Index v = 0; v < points.rows(); ++v) {
+        const double n = points.row(v).norm();
+        if (n > 0.0) points.row(v) /= n;
+    }
+}
+
+}  // namespace cald

@@ -1,0 +1,38 @@
+#pragma once
+// Points on the unit sphere: spherical coordinates in the convention of the spherical-harmonics
+// literature (theta the colatitude in [0, pi], phi the longitude in [0, 2 pi)), rotations, and
+// exact spherical-triangle measures.
+
+#include <Eigen/Core>
+
+#include "cald/core/trimesh.h"
+
+namespace cald {
+
+/// (theta, phi) of a point; the point need not have unit length. At a pole phi is 0.
+[[nodiscard]] Eigen::Vector2d to_spherical(const Eigen::Vector3d& point);
+/// The unit vector at colatitude theta and longitude phi.
+[[nodiscard]] Eigen::Vector3d from_spherical(double theta, double phi);
+
+/// Signed area of the spherical triangle with unit-vector corners a, b, c (its solid angle),
+/// positive when a, b, c run counter-clockwise seen from outside. Van Oosterom & Strackee (1983):
+/// tan(E / 2) = a . (b x c) / (1 + a . b + b . c + c . a).
+[[nodiscard]] double spherical_triangle_area(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                             const Eigen::Vector3d& c);
+
+/// Signed spherical area of each face of a mesh whose vertices lie on the unit sphere.
+[[nodiscard]] Eigen::VectorXd spherical_face_areas(const Vertices& sphere, const Faces& faces);
+
+/// Interior angle at a of the spherical triangle a, b, c (the angle between the great-circle
+/// arcs ab and ac), in radians.
+[[nodiscard]] double spherical_corner_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                            const Eigen::Vector3d& c);
+
+/// The rotation that takes the unit vector `from` to the north pole (0, 0, 1), turning about the
+/// axis perpendicular to both (the identity for the north pole, a half turn about x for south).
+[[nodiscard]] Eigen::Matrix3d rotation_to_north_pole(const Eigen::Vector3d& from);
+
+/// Each row scaled to unit length (rows of zero length are left as they are).
+void normalize_rows(Vertices& points);
+
+}  // namespace cald

@@ -1,0 +1,149 @@
+// Based on: Shen & Makedon 2006, Section 2.4.
+
+#include "cald/param/cald.h"
+
+#include <chrono>
+#include <limits>
+
+#include "cald/core/errors.h"
+#include "cald/core/sphere.h"
+#include "cald/param/area_ratio.h"
+#include "cald/param/local_smoothing.h"
+
+namespace cald {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+std::size_t count_folded(const TriMesh& mesh, const Vertices& sphere) {
+    const Eigen::VectorXd area = spherical_face_areas(sphere, mesh.F);
+    return static_cast<std::size_t>((area.array() <= 0.0).count());
+}
+
+/// Vertices of the triangles folded on the sphere (non-positive spherical area).
+std::vector<int> folded_vertices(const TriMesh& mesh, const Vertices& sphere) {
+    const Eigen::VectorXd area = spherical_face_areas(sphere, mesh.F);
+    std::vector<char> mark(static_cast<std::size_t>(mesh.num_vertices()), 0);
+    for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
+        if (!(area(f) > 0.0)) {
+            for (int k = 0; k < 3; ++k) mark[mesh.F(f, k)] = 1;
+        }
+    }
+    std::vector<int> out;
+    for (std::size_t v = 0; v < mark.size(); ++v) {
+        if (mark[v]) out.push_back(static_cast<int>(v));
+    }
+    return out;
+}
+
+}  // namespace
+
+CaldResult cald_map(const GenusZeroMesh& mesh, const CaldOptions& options) {
+    if (options.local_steps < 0 || options.max_iterations < 0 || options.patience < 1 ||
+        options.cf_grid < 2 || options.untangle_passes < 0) {
+        throw InvalidArgumentError(
+            "cald_map: need local_steps >= 0, max_iterations >= 0, patience >= 1, cf_grid >= 2");
+    }
+    const TriMesh& object = mesh.mesh();
+    const auto report = [&](const char* stage, int iteration, double cf) {
+        if (options.progress) options.progress(CaldProgress{stage, iteration, cf});
+    };
+    CaldResult result;
+
+    auto start = std::chrono::steady_clock::now();
+    result.initial = initial_map(mesh, options.initial);
+    Vertices points = result.initial.points;
+    result.initial_metrics = distortion_metrics(object, points);
+    result.seconds_initial = seconds_since(start);
+    const auto average_distortion = [&](const Vertices& p) {
+        const Eigen::VectorXd ratio = area_scaling_ratio(object, mesh.topology(), p);
+        return average_expansion_distortion(area_ratio_expansion(p, ratio, options.global.degree),
+                                            options.cf_grid);
+    };
+    double best_cf = average_distortion(points);
+    result.history.push_back({0, best_cf, result.initial_metrics.area_distortion,
+                              result.initial_metrics.length_distortion,
+                              result.initial_metrics.flipped_triangles});
+    report("initial", 0, best_cf);
+
+    start = std::chrono::steady_clock::now();
+    const LocalSmoother local(mesh);
+    Vertices best = points;
+    std::size_t best_folds = result.initial_metrics.flipped_triangles;
+    double best_kept_cf = best_cf;
+    const bool smoothing =
+        !options.init_only && (options.global_smoothing || options.local_smoothing);
+    int since_better = 0;
+    for (int it = 1; smoothing && it <= options.max_iterations; ++it) {
+        if (options.global_smoothing) {
+            // Guard: a global step that folds more triangles than it found is shortened
+            // (halved up to three times, then skipped), so it cannot undo the bijectivity the
+            // local steps maintain.
+            const Vertices moved =
+                global_smoothing(object, mesh.topology(), points, options.global);
+            const std::size_t folded = count_folded(object, points);
+            double step = 1.0;
+            Vertices trial = moved;
+            while (count_folded(object, trial) > folded && step > 0.125) {
+                step /= 2.0;
+                trial = (1.0 - step) * points + step * moved;
+                normalize_rows(trial);
+            }
+            if (count_folded(object, trial) > folded) {
+                ++result.global_steps_skipped;
+            } else {
+                if (step < 1.0) ++result.global_steps_shortened;
+                points = std::move(trial);
+            }
+        }
+        if (options.local_smoothing) {
+            for (int s = 0; s < options.local_steps; ++s) {
+                result.guard_rejections += local.sweep(points).guard_rejections;
+            }
+        }
+        const double cf = average_distortion(points);
+        const DistortionMetrics m = distortion_metrics(object, points);
+        result.history.push_back(
+            {it, cf, m.area_distortion, m.length_distortion, m.flipped_triangles});
+        result.iterations = it;
+        report("iteration", it, cf);
+        // The stop test is the paper's (C_F has not decreased for `patience` iterations); the
+        // map kept is the one with the least C_F among those with the fewest folds.
+        const bool fewer_folds = m.flipped_triangles < best_folds;
+        if (fewer_folds || (m.flipped_triangles == best_folds && cf < best_kept_cf)) {
+            best = points;
+            best_folds = m.flipped_triangles;
+            best_kept_cf = cf;
+            result.best_iteration = it;
+        }
+        if (cf < best_cf) {
+            best_cf = cf;
+            since_better = 0;
+        } else if (++since_better >= options.patience) {
+            result.converged = true;
+            break;
+        }
+    }
+    result.seconds_smoothing = seconds_since(start);
+
+    // Bijectivity: sweep around any folded triangle until none is left (local moves never
+    // create folds, so this only removes them).
+    start = std::chrono::steady_clock::now();
+    std::size_t flips_before = distortion_metrics(object, best).flipped_triangles;
+    for (int pass = 0; pass < options.untangle_passes; ++pass) {
+        const std::vector<int> around = folded_vertices(object, best);
+        if (around.empty()) break;
+        local.sweep(best, around);
+        report("untangle", pass + 1, best_cf);
+    }
+    result.final_metrics = distortion_metrics(object, best);
+    result.untangled_flips =
+        flips_before - std::min(flips_before, result.final_metrics.flipped_triangles);
+    result.seconds_untangle = seconds_since(start);
+    result.points = std::move(best);
+    return result;
+}
+
+}  // namespace cald

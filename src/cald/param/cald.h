@@ -1,0 +1,68 @@
+#pragma once
+// The CALD spherical map: the initial map, then global and local smoothing alternately until the
+// average distortion C_F of the area scaling ratio stops decreasing.
+//
+// Based on: Shen & Makedon 2006, Section 2.4 (the framework; one global step and n = 10 local
+// steps per iteration; stop when C_F, eq. 16, has not decreased for three iterations).
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "cald/core/genus_zero_mesh.h"
+#include "cald/param/global_smoothing.h"
+#include "cald/param/initial_map.h"
+#include "cald/param/metrics.h"
+
+namespace cald {
+
+/// Progress of a running map, for a caller that wants to show it (the library never prints).
+struct CaldProgress {
+    std::string stage;  ///< "initial", "iteration", "untangle"
+    int iteration = 0;
+    double average_distortion = 0.0;  ///< C_F after this iteration
+};
+
+struct CaldOptions {
+    InitialMapOptions initial;
+    GlobalSmoothingOptions global;
+    bool global_smoothing = true;  ///< false: the --no-global ablation
+    bool local_smoothing = true;   ///< false: the --no-local ablation
+    bool init_only = false;        ///< stop after Algorithm 1
+    int local_steps = 10;          ///< n: local sweeps per iteration (the paper: 10)
+    int max_iterations = 100;
+    int patience = 3;          ///< stop when C_F has not decreased for this many iterations
+    int cf_grid = 40;          ///< C_F is averaged over a cf_grid by cf_grid equal-area grid
+    int untangle_passes = 50;  ///< sweeps around folded triangles left at the end
+    std::function<void(const CaldProgress&)> progress;
+};
+
+struct CaldIteration {
+    int iteration = 0;
+    double average_distortion = 0.0;  ///< C_F, eq. 16
+    double area_distortion = 0.0;     ///< Ca, eq. 3
+    double length_distortion = 0.0;   ///< Cs, eq. 4
+    std::size_t flipped_triangles = 0;
+};
+
+struct CaldResult {
+    Vertices points;  ///< one unit vector per vertex of the mesh
+    InitialMap initial;
+    DistortionMetrics initial_metrics;
+    DistortionMetrics final_metrics;
+    std::vector<CaldIteration> history;
+    int iterations = 0;
+    bool converged = false;                  ///< the stop test was met before max_iterations
+    int best_iteration = 0;                  ///< the iteration whose map is returned (least C_F)
+    std::size_t guard_rejections = 0;        ///< local moves refused because they would fold
+    std::size_t untangled_flips = 0;         ///< flips removed by the final untangling pass
+    std::size_t global_steps_shortened = 0;  ///< global steps halved because they folded
+    std::size_t global_steps_skipped = 0;    ///< global steps dropped because they folded
+    double seconds_initial = 0.0, seconds_smoothing = 0.0, seconds_untangle = 0.0;
+};
+
+/// \throw InvalidArgumentError if an option is out of range
+/// \throw NumericalError if a linear system fails
+[[nodiscard]] CaldResult cald_map(const GenusZeroMesh& mesh, const CaldOptions& options = {});
+
+}  // namespace cald

@@ -1,0 +1,80 @@
+#include "cald/param/harmonic.h"
+
+#include <Eigen/CholmodSupport>
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <string>
+
+#include "cald/core/errors.h"
+
+namespace cald::param_detail {
+
+Eigen::VectorXd inverse_length_weights(const TriMesh& mesh, const Topology& topology) {
+    const auto& edges = topology.edges();
+    Eigen::VectorXd w(edges.rows());
+    for (Eigen::Index e = 0; e < edges.rows(); ++e) {
+        const double length = (mesh.V.row(edges(e, 0)) - mesh.V.row(edges(e, 1))).norm();
+        // check_mesh refuses zero-area faces, so lengths are positive; the floor is defensive.
+        w(e) = 1.0 / std::max(length, 1e-300);
+    }
+    return w;
+}
+
+Eigen::VectorXd solve_harmonic(const Topology& topology, const Eigen::VectorXd& weights,
+                               const std::vector<Role>& role, const Eigen::VectorXd& value,
+                               const Eigen::VectorXd& extra_rhs) {
+    const auto n = static_cast<Eigen::Index>(role.size());
+    std::vector<int> unknown(role.size(), -1);
+    int count = 0;
+    for (std::size_t v = 0; v < role.size(); ++v) {
+        if (role[v] == Role::free) unknown[v] = count++;
+    }
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+    for (Eigen::Index v = 0; v < n; ++v) {
+        if (role[v] == Role::fixed) x(v) = value(v);
+    }
+    if (count == 0) return x;
+
+    std::vector<Eigen::Triplet<double>> triplets;
+    triplets.reserve(static_cast<std::size_t>(topology.num_edges()) * 4);
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(count);
+    for (Eigen::Index v = 0; v < n; ++v) {
+        if (unknown[v] >= 0) rhs(unknown[v]) = extra_rhs(v);
+    }
+    const auto& edges = topology.edges();
+    for (Eigen::Index e = 0; e < edges.rows(); ++e) {
+        const int a = edges(e, 0), b = edges(e, 1);
+        if (role[a] == Role::dropped || role[b] == Role::dropped) continue;
+        const double w = weights(e);
+        const int ua = unknown[a], ub = unknown[b];
+        if (ua >= 0) triplets.emplace_back(ua, ua, w);
+        if (ub >= 0) triplets.emplace_back(ub, ub, w);
+        if (ua >= 0 && ub >= 0) {
+            triplets.emplace_back(ua, ub, -w);
+            triplets.emplace_back(ub, ua, -w);
+        } else if (ua >= 0) {
+            rhs(ua) += w * x(b);
+        } else if (ub >= 0) {
+            rhs(ub) += w * x(a);
+        }
+    }
+    Eigen::SparseMatrix<double> A(count, count);
+    A.setFromTriplets(triplets.begin(), triplets.end());
+    Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> solver;
+    solver.compute(A);
+    if (solver.info() != Eigen::Success) {
+        throw NumericalError("solve_harmonic: the " + std::to_string(count) +
+                             "-unknown Laplacian system is not positive definite (a part of the "
+                             "mesh has no fixed vertex)");
+    }
+    const Eigen::VectorXd solution = solver.solve(rhs);
+    if (solver.info() != Eigen::Success || !solution.allFinite()) {
+        throw NumericalError("solve_harmonic: the Laplacian solve gave non-finite values");
+    }
+    for (Eigen::Index v = 0; v < n; ++v) {
+        if (unknown[v] >= 0) x(v) = solution(unknown[v]);
+    }
+    return x;
+}
+
+}  // namespace cald::param_detail

@@ -1,0 +1,175 @@
+// Based on: Shen & Makedon 2006, Algorithm 2 and eq. 6.
+
+#include "cald/param/local_smoothing.h"
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "cald/core/geometry.h"
+#include "cald/core/sphere.h"
+
+namespace cald {
+namespace {
+
+Eigen::Matrix2d frame_of(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                         const Eigen::Vector3d& p2) {
+    const Eigen::Vector3d e1 = p1 - p0, e2 = p2 - p0;
+    const double l1 = e1.norm();
+    const Eigen::Vector3d u = e1 / l1;
+    const Eigen::Vector3d w = (e2 - e2.dot(u) * u).normalized();
+    Eigen::Matrix2d m;
+    m << l1, e2.dot(u), 0.0, e2.dot(w);
+    return m;
+}
+
+double largest_stretch(const Eigen::Matrix2d& j) {
+    const double e = (j(0, 0) + j(1, 1)) / 2, f = (j(0, 0) - j(1, 1)) / 2;
+    const double g = (j(1, 0) + j(0, 1)) / 2, h = (j(1, 0) - j(0, 1)) / 2;
+    const double q = std::hypot(e, h), r = std::hypot(f, g);
+    const double big = q + r, small = std::abs(q - r);
+    return std::max(big, small > 0.0 ? 1.0 / small : std::numeric_limits<double>::infinity());
+}
+
+}  // namespace
+
+LocalSmoother::LocalSmoother(const GenusZeroMesh& mesh) : mesh_(mesh) {
+    const TriMesh& m = mesh.mesh();
+    const Eigen::VectorXd area = face_areas(m);
+    const double scale = 4.0 * std::numbers::pi / area.sum();
+    object_area_ = area * scale;
+    const double length = std::sqrt(scale);
+    inverse_frame_.resize(static_cast<std::size_t>(m.num_faces()));
+    for (Eigen::Index f = 0; f < m.num_faces(); ++f) {
+        const Eigen::Vector3d p0 = m.V.row(m.F(f, 0)).transpose() * length;
+        const Eigen::Vector3d p1 = m.V.row(m.F(f, 1)).transpose() * length;
+        const Eigen::Vector3d p2 = m.V.row(m.F(f, 2)).transpose() * length;
+        inverse_frame_[static_cast<std::size_t>(f)] = frame_of(p0, p1, p2).inverse();
+    }
+}
+
+LocalSmoother::Candidate LocalSmoother::evaluate(const Vertices& sphere, int v,
+                                                 const Eigen::Vector3d& position) const {
+    const TriMesh& m = mesh_.mesh();
+    Candidate c{0, 0.0};
+    for (const int f : mesh_.one_rings().faces[static_cast<std::size_t>(v)]) {
+        Eigen::Vector3d q[3];
+        for (int k = 0; k < 3; ++k) {
+            const int u = m.F(f, k);
+            q[k] = u == v ? position : Eigen::Vector3d(sphere.row(u).transpose());
+        }
+        const double spherical = spherical_triangle_area(q[0], q[1], q[2]);
+        if (!(spherical > 0.0)) {
+            ++c.folded;
+            c.worst_stretch = std::numeric_limits<double>::infinity();
+            continue;
+        }
+        const double chord = 0.5 * (q[1] - q[0]).cross(q[2] - q[0]).norm();
+        const Eigen::Matrix2d j = frame_of(q[0], q[1], q[2]) *
+                                  inverse_frame_[static_cast<std::size_t>(f)] *
+                                  std::sqrt(spherical / chord);
+        c.worst_stretch = std::max(c.worst_stretch, largest_stretch(j));
+    }
+    return c;
+}
+
+bool LocalSmoother::relocate(Vertices& sphere, int v, LocalSmoothingStats& stats) const {
+    const auto ring = mesh_.one_rings().neighbors[static_cast<std::size_t>(v)];
+    const auto faces = mesh_.one_rings().faces[static_cast<std::size_t>(v)];
+    const std::size_t n = ring.size();
+    const Eigen::Vector3d p = sphere.row(v).transpose();
+    // Tangent frame at p with e1 x e2 = p: counter-clockwise on the sphere stays so in 2-D.
+    const Eigen::Vector3d e1 = p.unitOrthogonal();
+    const Eigen::Vector3d e2 = p.cross(e1);
+
+    // Eq. 6 for triangle (c, q_k, q_k+1): 2A = (x2 - x1)(y - y1) - (x - x1)(y2 - y1), linear in
+    // the centre c = (x, y). The ring polygon's area does not depend on c, so each triangle's
+    // ideal area is its object share of that total.
+    double object_total = 0.0;
+    for (const int f : faces) object_total += object_area_(f);
+    Eigen::Matrix2d normal = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
+    double polygon_area = 0.0;
+    std::vector<Eigen::Vector2d> q(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        const Eigen::Vector3d u = sphere.row(ring[k]).transpose();
+        q[k] = Eigen::Vector2d(u.dot(e1), u.dot(e2));
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+        const Eigen::Vector2d& a = q[k];
+        const Eigen::Vector2d& b = q[(k + 1) % n];
+        polygon_area += 0.5 * (a.x() * b.y() - a.y() * b.x());
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+        const Eigen::Vector2d& a = q[k];
+        const Eigen::Vector2d& b = q[(k + 1) % n];
+        // 2A = g . c + h with g = (-(b.y - a.y), b.x - a.x), h = a.x (b.y - a.y) - a.y (b.x - a.x).
+        const Eigen::Vector2d g(-(b.y() - a.y()), b.x() - a.x());
+        const double h = a.x() * (b.y() - a.y()) - a.y() * (b.x() - a.x());
+        const double ideal = 2.0 * object_area_(faces[k]) / object_total * polygon_area;
+        normal += g * g.transpose();
+        rhs += g * (ideal - h);
+    }
+    const double det = normal.determinant();
+    if (!(std::abs(det) > 1e-30) || !std::isfinite(det)) return false;
+    const Eigen::Vector2d centre = normal.inverse() * rhs;
+    const Eigen::Vector3d target = p + centre.x() * e1 + centre.y() * e2;
+
+    // Algorithm 2, lines 13-18, with the fold guard.
+    const Candidate current = evaluate(sphere, v, p);
+    Candidate best = current;
+    Eigen::Vector3d best_position = p;
+    bool refused = false;
+    for (const double w : {0.0, 1.0 / 3.0, 2.0 / 3.0}) {
+        const Eigen::Vector3d u = (w * p + (1.0 - w) * target).normalized();
+        if (!u.allFinite()) continue;
+        const Candidate c = evaluate(sphere, v, u);
+        const bool better_stretch = c.worst_stretch < best.worst_stretch;
+        if (c.folded > current.folded) {
+            refused |= better_stretch || c.folded < best.folded;
+            continue;
+        }
+        if (c.folded < best.folded || (c.folded == best.folded && better_stretch)) {
+            best = c;
+            best_position = u;
+        }
+    }
+    if (best.folded > 0) {
+        // Still folded: try the spherical centroid of the ring, the classic untangling move,
+        // which lies inside the ring whenever the ring is convex on the sphere.
+        Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+        for (const int u : ring) centroid += sphere.row(u).transpose();
+        if (centroid.norm() > 0.0) {
+            centroid.normalize();
+            const Candidate c = evaluate(sphere, v, centroid);
+            if (c.folded < best.folded ||
+                (c.folded == best.folded && c.worst_stretch < best.worst_stretch)) {
+                best = c;
+                best_position = centroid;
+            }
+        }
+    }
+    if (refused) ++stats.guard_rejections;
+    if (best_position == p) return false;
+    sphere.row(v) = best_position.transpose();
+    return true;
+}
+
+LocalSmoothingStats LocalSmoother::sweep(Vertices& sphere) const {
+    LocalSmoothingStats stats;
+    for (Eigen::Index v = 0; v < sphere.rows(); ++v) {
+        stats.moved += relocate(sphere, static_cast<int>(v), stats);
+    }
+    return stats;
+}
+
+LocalSmoothingStats LocalSmoother::sweep(Vertices& sphere, const std::vector<int>& vertices) const {
+    LocalSmoothingStats stats;
+    for (const int v : vertices) stats.moved += relocate(sphere, v, stats);
+    return stats;
+}
+
+}  // namespace cald

@@ -1,0 +1,55 @@
+#pragma once
+// One sweep of CALD's local smoothing over every vertex.
+//
+// Based on: Shen & Makedon 2006, Section 2.2, Algorithm 2 and eq. 6: each vertex's one-ring on
+// the sphere is projected to the vertex's tangent plane; the centre that gives every incident
+// triangle its ideal relative area (signed areas, so folded triangles unfold) is found by least
+// squares; of the four points w v + (1 - w) c, w in {0, 1/3, 2/3, 1}, put back on the sphere,
+// the one with the least worst length distortion Cws (eq. 5) on the one-ring is kept.
+//
+// Departures, each the smallest that keeps the map bijective or the step well defined:
+//   - the tangent plane is given an orthonormal frame with e1 x e2 = v, instead of dropping the
+//     largest coordinate of v, so the projection never flips orientation;
+//   - a candidate that would fold more of the one-ring's triangles than the current position
+//     folds is rejected (LocalSmoothingStats::guard_rejections counts when this changed the
+//     choice), so smoothing never creates a flip and only removes them;
+//   - a vertex whose one-ring stays folded after the four candidates also tries the spherical
+//     centroid of its ring (the classic untangling move).
+
+#include <cstddef>
+
+#include "cald/core/genus_zero_mesh.h"
+#include "cald/core/trimesh.h"
+
+namespace cald {
+
+struct LocalSmoothingStats {
+    std::size_t moved = 0;             ///< vertices that moved
+    std::size_t guard_rejections = 0;  ///< better-Cws candidates refused because they fold
+};
+
+/// Precomputed object-side data of the local step (scaled object areas and triangle frames).
+class LocalSmoother {
+  public:
+    explicit LocalSmoother(const GenusZeroMesh& mesh);
+
+    /// One Gauss-Seidel sweep over the vertices in index order, in place.
+    LocalSmoothingStats sweep(Vertices& sphere) const;
+    /// A sweep over the given vertices only (used to untangle around folded triangles).
+    LocalSmoothingStats sweep(Vertices& sphere, const std::vector<int>& vertices) const;
+
+  private:
+    struct Candidate {
+        int folded;
+        double worst_stretch;
+    };
+    bool relocate(Vertices& sphere, int v, LocalSmoothingStats& stats) const;
+    Candidate evaluate(const Vertices& sphere, int v, const Eigen::Vector3d& position) const;
+
+    const GenusZeroMesh& mesh_;
+    Eigen::VectorXd object_area_;  ///< scaled to total 4 pi
+    /// Per face, the inverse of its object triangle's 2-D frame (see triangle_stretch).
+    std::vector<Eigen::Matrix2d> inverse_frame_;
+};
+
+}  // namespace cald

@@ -1,0 +1,94 @@
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+#include "cald/core/errors.h"
+#include "cald/core/genus_zero_mesh.h"
+#include "cald/core/shapes.h"
+#include "cald/core/sphere.h"
+#include "cald/io/mesh_io.h"
+#include "cald/param/cald.h"
+#include "cald/param/initial_map.h"
+#include "support/test_data.h"
+
+namespace cald {
+namespace {
+
+void expect_valid_sphere_map(const GenusZeroMesh& mesh, const Vertices& points) {
+    ASSERT_EQ(points.rows(), mesh.mesh().num_vertices());
+    EXPECT_NEAR((points.rowwise().norm().array() - 1.0).abs().maxCoeff(), 0.0, 1e-12);
+    const Eigen::VectorXd areas = spherical_face_areas(points, mesh.mesh().F);
+    EXPECT_NEAR(areas.sum(), 4.0 * std::numbers::pi, 1e-8);
+    EXPECT_GT(areas.minCoeff(), 0.0);
+}
+
+TEST(InitialMapTest, EllipsoidMapCoversTheSphereWithPolesOnTheLongAxis) {
+    const GenusZeroMesh mesh(ellipsoid({3.0, 1.5, 1.0}, 3));
+    const InitialMap m = initial_map(mesh);
+    // Algorithm 1 is not bijective by construction (two separate harmonic coordinates); the
+    // smoothing steps and the untangling pass make the final map so. Here: unit points that
+    // cover the sphere about once.
+    EXPECT_NEAR((m.points.rowwise().norm().array() - 1.0).abs().maxCoeff(), 0.0, 1e-12);
+    const Eigen::VectorXd areas = spherical_face_areas(m.points, mesh.mesh().F);
+    EXPECT_NEAR(areas.sum(), 4.0 * std::numbers::pi, 1e-6);
+    EXPECT_NE(m.north_pole, m.south_pole);
+    EXPECT_GE(m.chosen, 0);
+    EXPECT_LE(m.chosen, 2);
+    EXPECT_EQ(m.area_distortion[m.chosen],
+              *std::min_element(m.area_distortion.begin(), m.area_distortion.end()));
+    // The poles lie at the ends of the long axis.
+    EXPECT_NEAR(std::abs(mesh.mesh().V(m.north_pole, 0)), 3.0, 1e-9);
+}
+
+TEST(CaldTest, SmoothingLowersAreaDistortionAndStaysBijective) {
+    const GenusZeroMesh mesh(ellipsoid({2.5, 1.0, 0.8}, 3));
+    const CaldResult r = cald_map(mesh);
+    expect_valid_sphere_map(mesh, r.points);
+    EXPECT_LT(r.final_metrics.area_distortion, r.initial_metrics.area_distortion);
+    EXPECT_LT(r.final_metrics.area_distortion, 1.1);
+    EXPECT_EQ(r.final_metrics.flipped_triangles, 0u);
+    EXPECT_GE(r.history.size(), 2u);
+}
+
+TEST(CaldTest, SameInputGivesTheSameMapBitForBit) {
+    const GenusZeroMesh mesh(ellipsoid({2.0, 1.0, 1.0}, 2));
+    EXPECT_EQ(cald_map(mesh).points, cald_map(mesh).points);
+}
+
+TEST(CaldTest, InitOnlyReturnsTheInitialMap) {
+    const GenusZeroMesh mesh(ellipsoid({2.0, 1.0, 1.0}, 2));
+    CaldOptions options;
+    options.init_only = true;
+    const CaldResult r = cald_map(mesh, options);
+    EXPECT_EQ(r.iterations, 0);
+    EXPECT_EQ(r.points, r.initial.points);
+}
+
+TEST(CaldTest, InwardMeshIsMappedWithItsOrientationFixed) {
+    TriMesh m = ellipsoid({2.0, 1.0, 1.0}, 2);
+    m.F.col(1).swap(m.F.col(2));
+    const GenusZeroMesh mesh(m);
+    ASSERT_TRUE(mesh.reoriented());
+    const CaldResult r = cald_map(mesh);
+    expect_valid_sphere_map(mesh, r.points);
+}
+
+TEST(CaldTest, OutOfRangeOptionsAreRefused) {
+    const GenusZeroMesh mesh(icosphere(1));
+    CaldOptions options;
+    options.patience = 0;
+    EXPECT_THROW((void)cald_map(mesh, options), InvalidArgumentError);
+}
+
+TEST(CaldRealDataTest, SharedHippocampusImprovesOnItsInitialMap) {
+    CALD_REQUIRE_SHARED_DATA();
+    const GenusZeroMesh mesh(
+        read_mesh(*test::shared_data() / "meshes" / "med_hippocampus_spharmpdm_1002v.off").mesh);
+    const CaldResult r = cald_map(mesh);
+    expect_valid_sphere_map(mesh, r.points);
+    EXPECT_LT(r.final_metrics.area_distortion, r.initial_metrics.area_distortion);
+    EXPECT_LT(r.final_metrics.area_distortion, 1.083);  // the original CALD's figure
+}
+
+}  // namespace
+}  // namespace cald

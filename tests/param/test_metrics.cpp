@@ -1,0 +1,62 @@
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <numbers>
+
+#include "cald/core/errors.h"
+#include "cald/core/shapes.h"
+#include "cald/param/metrics.h"
+
+namespace cald {
+namespace {
+
+TEST(MetricsTest, IdentityMapOfAFineIcosphereHasNoDistortion) {
+    const TriMesh m = icosphere(4);
+    const DistortionMetrics d = distortion_metrics(m, m.V);
+    EXPECT_NEAR(d.area_distortion, 1.0, 0.02);
+    EXPECT_NEAR(d.area_distortion_object_weighted, 1.0, 0.02);
+    EXPECT_NEAR(d.length_distortion, 1.0, 0.02);
+    EXPECT_LT(d.worst_length_distortion, 1.2);
+    EXPECT_EQ(d.flipped_triangles, 0u);
+    EXPECT_LT(d.mean_abs_log_area_ratio, 0.02);
+    EXPECT_LT(d.angle_distortion_deg, 1.0);
+}
+
+TEST(MetricsTest, ScaleDoesNotChangeDistortion) {
+    TriMesh m = icosphere(3);
+    const DistortionMetrics a = distortion_metrics(m, m.V);
+    m.V *= 37.0;
+    const DistortionMetrics b = distortion_metrics(m, icosphere(3).V);
+    EXPECT_NEAR(a.area_distortion, b.area_distortion, 1e-12);
+    EXPECT_NEAR(a.length_distortion, b.length_distortion, 1e-12);
+}
+
+TEST(MetricsTest, KnownAffineStretchGivesItsSingularValues) {
+    const Eigen::Vector3d p0(0, 0, 0), p1(1, 0, 0), p2(0.3, 1, 0);
+    const Eigen::Matrix3d a = Eigen::Vector3d(2.0, 0.5, 1.0).asDiagonal();
+    const Eigen::Vector2d s = triangle_stretch(p0, p1, p2, a * p0, a * p1, a * p2);
+    EXPECT_NEAR(s(0), 2.0, 1e-12);
+    EXPECT_NEAR(s(1), 0.5, 1e-12);
+    // A rotation of the target plane changes nothing.
+    const Eigen::Matrix3d r =
+        Eigen::AngleAxisd(0.8, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+    const Eigen::Vector2d t = triangle_stretch(p0, p1, p2, r * a * p0, r * a * p1, r * a * p2);
+    EXPECT_NEAR(t(0), 2.0, 1e-12);
+    EXPECT_NEAR(t(1), 0.5, 1e-12);
+}
+
+TEST(MetricsTest, FlippedTrianglesAreCounted) {
+    const TriMesh m = icosphere(2);
+    Vertices mirrored = m.V;
+    mirrored.col(0) *= -1.0;  // a reflection turns every triangle over
+    EXPECT_EQ(distortion_metrics(m, mirrored).flipped_triangles,
+              static_cast<std::size_t>(m.num_faces()));
+}
+
+TEST(MetricsTest, MismatchedSizesAreRefused) {
+    const TriMesh m = icosphere(1);
+    EXPECT_THROW((void)distortion_metrics(m, icosphere(0).V), InvalidArgumentError);
+}
+
+}  // namespace
+}  // namespace cald
