@@ -5,3 +5,7 @@ add_executable(bench_check bench_check.cpp)
 target_link_libraries(bench_check PRIVATE cald::cald benchmark::benchmark cald_warnings)
 target_compile_definitions(bench_check PRIVATE
     CALD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(bench_map bench_map.cpp)
+target_link_libraries(bench_map PRIVATE cald::cald cald_warnings)
+target_compile_definitions(bench_map PRIVATE CALD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

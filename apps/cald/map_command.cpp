@@ -23,6 +23,7 @@ struct MapOptions {
     std::string output;
     std::string report;
     std::string coordinates;
+    std::string object_output;
     std::string method = "cald";
     bool quiet = false;
     CaldOptions cald;
@@ -69,12 +70,27 @@ int run_map(MapOptions& options) {
     const CaldResult result = cald_map(mesh, options.cald);
     if (!options.quiet && elapsed() >= 1.0) std::cerr << "\n";
 
+    // With --max-edge the refined mesh is the result (the input's vertices first); a refinement
+    // made only because the input was coarse is restricted back to the input's vertices.
+    const bool refined_output =
+        options.cald.max_edge > 0.0 && result.refined_object.num_faces() > 0;
     TriMesh sphere;
-    sphere.V = result.points;
-    sphere.F = mesh.input_faces();
+    if (refined_output) {
+        sphere.V = result.refined_points;
+        sphere.F = result.refined_object.F;
+        if (mesh.reoriented()) sphere.F.col(1).swap(sphere.F.col(2));
+    } else {
+        sphere.V = result.points;
+        sphere.F = mesh.input_faces();
+    }
+    if (!options.object_output.empty()) {
+        TriMesh object = refined_output ? result.refined_object : mesh.mesh();
+        object.F = sphere.F;
+        write_mesh(options.object_output, object);
+    }
     write_mesh(options.output, sphere);
     if (!options.coordinates.empty()) {
-        write_file_atomically(options.coordinates, coordinates_csv(result.points));
+        write_file_atomically(options.coordinates, coordinates_csv(sphere.V));
     }
 
     nlohmann::ordered_json j;
@@ -102,6 +118,10 @@ int run_map(MapOptions& options) {
         {"date_line_vertices", result.initial.date_line_vertices}};
     j["initial"] = to_json(result.initial_metrics);
     j["final"] = to_json(result.final_metrics);
+    j["refined_vertices"] = result.refined_object.num_vertices() > 0
+                                ? result.refined_object.num_vertices()
+                                : mesh.mesh().num_vertices();
+    j["final_input"] = to_json(result.final_input_metrics);
     j["guards"] = {{"local_moves_refused", result.guard_rejections},
                    {"global_steps_shortened", result.global_steps_shortened},
                    {"global_steps_skipped", result.global_steps_skipped},
@@ -125,11 +145,14 @@ int run_map(MapOptions& options) {
                     {"degree", o.global.degree},
                     {"clamp", o.global.clamp},
                     {"grid", o.global.grid},
-                    {"cf_grid", o.cf_grid}};
+                    {"cf_grid", o.cf_grid},
+                    {"max_edge", o.max_edge},
+                    {"min_vertices", o.min_vertices}};
     if (!options.report.empty()) write_file_atomically(options.report, dump(j));
 
     const DistortionMetrics& a = result.initial_metrics;
-    const DistortionMetrics& b = result.final_metrics;
+    // What the user gets: the metrics of the map as written.
+    const DistortionMetrics& b = refined_output ? result.final_metrics : result.final_input_metrics;
     std::cout << fmt::format(
         "{}: {} vertices, {} faces, {} iterations{}\n"
         "  initial  Ca {:.4f}  Ca_obj {:.4f}  Cs {:.4f}  Cws {:.3f}  flips {}\n"
@@ -158,6 +181,12 @@ void add_map_command(CLI::App& app, Action& action) {
     cmd->add_option("--report", options->report, "Write the JSON quality report here");
     cmd->add_option("--coordinates", options->coordinates,
                     "Write per-vertex (theta, phi) as CSV here");
+    cmd->add_option("--max-edge", c.max_edge,
+                    "Subdivide until no edge is longer than this (object scaled to area 4 pi); "
+                    "the refined sphere is written, input vertices first")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--object-out", options->object_output,
+                    "Write the object mesh that matches the sphere (refined with --max-edge)");
     cmd->add_option("--method", options->method, "Mapping method")
         ->check(CLI::IsMember({"cald"}))
         ->capture_default_str();

@@ -12,6 +12,7 @@ add_library(cald_core
     core/polygon.cpp
     core/shapes.cpp
     core/sphere.cpp
+    core/subdivide.cpp
     core/topology.cpp)
 add_library(cald::core ALIAS cald_core)
 target_include_directories(cald_core PUBLIC

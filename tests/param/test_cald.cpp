@@ -61,7 +61,9 @@ TEST(CaldTest, InitOnlyReturnsTheInitialMap) {
     options.init_only = true;
     const CaldResult r = cald_map(mesh, options);
     EXPECT_EQ(r.iterations, 0);
-    EXPECT_EQ(r.points, r.initial.points);
+    // 162 vertices: refined before mapping; the input's vertices come first.
+    ASSERT_GT(r.refined_object.num_vertices(), mesh.mesh().num_vertices());
+    EXPECT_EQ(r.points, r.initial.points.topRows(mesh.mesh().num_vertices()));
 }
 
 TEST(CaldTest, InwardMeshIsMappedWithItsOrientationFixed) {
@@ -71,6 +73,15 @@ TEST(CaldTest, InwardMeshIsMappedWithItsOrientationFixed) {
     ASSERT_TRUE(mesh.reoriented());
     const CaldResult r = cald_map(mesh);
     expect_valid_sphere_map(mesh, r.points);
+}
+
+TEST(CaldTest, CoarseMeshIsRefinedAndItsOwnTrianglesStayUnfolded) {
+    const GenusZeroMesh mesh(tetrahedron());
+    const CaldResult r = cald_map(mesh);
+    EXPECT_GE(r.refined_object.num_vertices(), 200);
+    EXPECT_EQ(r.refined_object.V.topRows(4), mesh.mesh().V);
+    expect_valid_sphere_map(mesh, r.points);
+    EXPECT_EQ(r.final_input_metrics.flipped_triangles, 0u);
 }
 
 TEST(CaldTest, OutOfRangeOptionsAreRefused) {

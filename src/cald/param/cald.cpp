@@ -3,10 +3,14 @@
 #include "cald/param/cald.h"
 
 #include <chrono>
+#include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "cald/core/errors.h"
+#include "cald/core/geometry.h"
 #include "cald/core/sphere.h"
+#include "cald/core/subdivide.h"
 #include "cald/param/area_ratio.h"
 #include "cald/param/local_smoothing.h"
 
@@ -40,12 +44,46 @@ std::vector<int> folded_vertices(const TriMesh& mesh, const Vertices& sphere) {
 
 }  // namespace
 
-CaldResult cald_map(const GenusZeroMesh& mesh, const CaldOptions& options) {
+namespace {
+
+CaldResult map_mesh(const GenusZeroMesh& mesh, const CaldOptions& options);
+
+}  // namespace
+
+CaldResult cald_map(const GenusZeroMesh& input, const CaldOptions& options) {
     if (options.local_steps < 0 || options.max_iterations < 0 || options.patience < 1 ||
-        options.cf_grid < 2 || options.untangle_passes < 0) {
+        options.cf_grid < 2 || options.untangle_passes < 0 || options.max_edge < 0.0 ||
+        options.min_vertices < 0) {
         throw InvalidArgumentError(
-            "cald_map: need local_steps >= 0, max_iterations >= 0, patience >= 1, cf_grid >= 2");
+            "cald_map: need local_steps >= 0, max_iterations >= 0, patience >= 1, cf_grid >= 2, "
+            "max_edge >= 0, min_vertices >= 0");
     }
+    // Preprocessing: the edge limit is in units of the object scaled to area 4 pi.
+    const double scale = std::sqrt(4.0 * std::numbers::pi / surface_area(input.mesh()));
+    const double limit =
+        options.max_edge > 0.0 ? options.max_edge / scale : std::numeric_limits<double>::infinity();
+    TriMesh refined = refine_mesh(input.mesh(), limit, options.min_vertices);
+    if (refined.num_vertices() == input.mesh().num_vertices()) return map_mesh(input, options);
+
+    const GenusZeroMesh fine(std::move(refined));
+    CaldResult result = map_mesh(fine, options);
+    result.refined_object = fine.mesh();
+    result.refined_points = result.points;
+    result.points = result.refined_points.topRows(input.mesh().num_vertices());
+    // The input's own triangles on the sphere: untangle any that the restriction folds.
+    const LocalSmoother local(input);
+    for (int pass = 0; !options.init_only && pass < options.untangle_passes; ++pass) {
+        const std::vector<int> around = folded_vertices(input.mesh(), result.points);
+        if (around.empty()) break;
+        local.sweep(result.points, around);
+    }
+    result.final_input_metrics = distortion_metrics(input.mesh(), result.points);
+    return result;
+}
+
+namespace {
+
+CaldResult map_mesh(const GenusZeroMesh& mesh, const CaldOptions& options) {
     const TriMesh& object = mesh.mesh();
     const auto report = [&](const char* stage, int iteration, double cf) {
         if (options.progress) options.progress(CaldProgress{stage, iteration, cf});
@@ -70,8 +108,17 @@ CaldResult cald_map(const GenusZeroMesh& mesh, const CaldOptions& options) {
 
     start = std::chrono::steady_clock::now();
     const LocalSmoother local(mesh);
+    // Folds left by Algorithm 1 are swept away first: the guarded steps never add folds, so
+    // folds present at the start would otherwise only be removed at the end.
+    if (!options.init_only) {
+        for (int pass = 0; pass < options.untangle_passes; ++pass) {
+            const std::vector<int> around = folded_vertices(object, points);
+            if (around.empty()) break;
+            local.sweep(points, around);
+        }
+    }
     Vertices best = points;
-    std::size_t best_folds = result.initial_metrics.flipped_triangles;
+    std::size_t best_folds = count_folded(object, points);
     double best_kept_cf = best_cf;
     const bool smoothing =
         !options.init_only && (options.global_smoothing || options.local_smoothing);
@@ -132,7 +179,7 @@ CaldResult cald_map(const GenusZeroMesh& mesh, const CaldOptions& options) {
     // create folds, so this only removes them).
     start = std::chrono::steady_clock::now();
     std::size_t flips_before = distortion_metrics(object, best).flipped_triangles;
-    for (int pass = 0; pass < options.untangle_passes; ++pass) {
+    for (int pass = 0; !options.init_only && pass < options.untangle_passes; ++pass) {
         const std::vector<int> around = folded_vertices(object, best);
         if (around.empty()) break;
         local.sweep(best, around);
@@ -143,7 +190,10 @@ CaldResult cald_map(const GenusZeroMesh& mesh, const CaldOptions& options) {
         flips_before - std::min(flips_before, result.final_metrics.flipped_triangles);
     result.seconds_untangle = seconds_since(start);
     result.points = std::move(best);
+    result.final_input_metrics = result.final_metrics;
     return result;
 }
+
+}  // namespace
 
 }  // namespace cald

@@ -24,6 +24,12 @@ struct CaldProgress {
 };
 
 struct CaldOptions {
+    /// Preprocessing: subdivide (1 to 4, repeatedly) until no edge of the object, scaled to
+    /// area 4 pi, is longer than this (0: no limit), as the paper does for coarse meshes.
+    double max_edge = 0.0;
+    /// Subdivide also until the mesh has this many vertices: the degree-6 expansion of the
+    /// area ratio needs samples, and the local steps assume small one-rings.
+    Eigen::Index min_vertices = 200;
     InitialMapOptions initial;
     GlobalSmoothingOptions global;
     bool global_smoothing = true;  ///< false: the --no-global ablation
@@ -46,7 +52,12 @@ struct CaldIteration {
 };
 
 struct CaldResult {
-    Vertices points;  ///< one unit vector per vertex of the mesh
+    Vertices points;  ///< one unit vector per vertex of the input mesh
+    /// When the mesh was subdivided: the refined object (input vertices first) and its map.
+    /// The metrics and history below are of the refined map, final_input_metrics of `points`.
+    TriMesh refined_object;
+    Vertices refined_points;
+    DistortionMetrics final_input_metrics;
     InitialMap initial;
     DistortionMetrics initial_metrics;
     DistortionMetrics final_metrics;

@@ -157,10 +157,17 @@ Vertices recompute_longitude(const GenusZeroMesh& g, const Eigen::VectorXd& weig
     }
     std::vector<Role> role(static_cast<std::size_t>(nv), Role::free);
     const auto& edges = topo.edges();
+    bool any_fixed = false;
     for (Eigen::Index e = 0; e < edges.rows(); ++e) {
         const int a = edges(e, 0), b = edges(e, 1);
-        if (std::abs(phi(a) - phi(b)) > pi) role[a] = role[b] = Role::fixed;
+        if (std::abs(phi(a) - phi(b)) > pi) {
+            role[a] = role[b] = Role::fixed;
+            any_fixed = true;
+        }
     }
+    // A map so coarse that no edge crosses the turned date line has nothing to hold the
+    // longitudes: this variant is then the map itself.
+    if (!any_fixed) return points;
     const Eigen::VectorXd new_phi =
         param_detail::solve_harmonic(topo, weights, role, phi, Eigen::VectorXd::Zero(nv));
     Vertices out(nv, 3);
@@ -186,12 +193,21 @@ InitialMap initial_map(const GenusZeroMesh& mesh, const InitialMapOptions& optio
     if (options.rotations) {
         const Eigen::Matrix3d about_x(Eigen::AngleAxisd(pi / 2, Eigen::Vector3d::UnitX()));
         const Eigen::Matrix3d about_y(Eigen::AngleAxisd(pi / 2, Eigen::Vector3d::UnitY()));
-        maps[1] = recompute_longitude(mesh, weights, maps[0], about_x);
-        maps[2] = recompute_longitude(mesh, weights, maps[1], about_y);
-        for (int k = 1; k < 3; ++k) {
+        // A variant whose system cannot be solved (a coarse map whose turned cut leaves a free
+        // part without a fixed vertex) is left out of the choice.
+        maps[1] = maps[0];
+        maps[2] = maps[0];
+        count = 1;
+        try {
+            maps[1] = recompute_longitude(mesh, weights, maps[0], about_x);
+            count = 2;
+            maps[2] = recompute_longitude(mesh, weights, maps[1], about_y);
+            count = 3;
+        } catch (const NumericalError&) {
+        }
+        for (int k = 1; k < count; ++k) {
             result.area_distortion[k] = distortion_metrics(mesh.mesh(), maps[k]).area_distortion;
         }
-        count = 3;
     }
     result.chosen = 0;
     for (int k = 1; k < count; ++k) {
