@@ -146,6 +146,7 @@ int run_map(MapOptions& options) {
                     {"clamp", o.global.clamp},
                     {"grid", o.global.grid},
                     {"cf_grid", o.cf_grid},
+                    {"global_fold_guard", o.global_fold_guard},
                     {"max_edge", o.max_edge},
                     {"min_vertices", o.min_vertices}};
     if (!options.report.empty()) write_file_atomically(options.report, dump(j));
@@ -222,6 +223,10 @@ void add_map_command(CLI::App& app, Action& action) {
     cmd->add_flag(
         "--no-rotations", [&c](std::int64_t) { c.initial.rotations = false; },
         "Initial map: skip steps 3-4 of Algorithm 1");
+    cmd->add_flag(
+        "--no-fold-guard", [&c](std::int64_t) { c.global_fold_guard = false; },
+        "Take every global step even if it folds triangles (as the paper does); "
+        "folds are swept after the local steps");
     cmd->add_flag("-q,--quiet", options->quiet, "No progress line on stderr");
     cmd->callback([options, &action] { action = [options] { return run_map(*options); }; });
 }

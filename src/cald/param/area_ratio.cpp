@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string>
 
+#include "cald/core/errors.h"
 #include "cald/core/geometry.h"
 #include "cald/core/sphere.h"
 #include "cald/sh/basis.h"
@@ -34,23 +36,36 @@ Eigen::VectorXd area_ratio_expansion(const Vertices& sphere, const Eigen::Vector
     return sh_fit(sh_basis(sphere, degree), ratio);
 }
 
-double average_expansion_distortion(const Eigen::VectorXd& coefficients, int grid) {
-    const int degree = static_cast<int>(std::lround(std::sqrt(coefficients.size()))) - 1;
-    Eigen::VectorXd theta(grid * grid), phi(grid * grid);
-    for (int i = 0; i < grid; ++i) {
-        const double z = 1.0 - (2.0 * i + 1.0) / grid;  // band centres, equal area
-        for (int j = 0; j < grid; ++j) {
-            theta(i * grid + j) = std::acos(z);
-            phi(i * grid + j) = 2.0 * std::numbers::pi * (j + 0.5) / grid;
+EqualAreaGrid::EqualAreaGrid(int degree, int n) {
+    if (n < 1) throw InvalidArgumentError("EqualAreaGrid: n must be positive");
+    Eigen::VectorXd theta(n * n), phi(n * n);
+    for (int i = 0; i < n; ++i) {
+        const double z = 1.0 - (2.0 * i + 1.0) / n;  // band centres, equal area
+        for (int j = 0; j < n; ++j) {
+            theta(i * n + j) = std::acos(z);
+            phi(i * n + j) = 2.0 * std::numbers::pi * (j + 0.5) / n;
         }
     }
-    const Eigen::VectorXd f = sh_basis(theta, phi, degree) * coefficients;
+    basis_ = sh_basis(theta, phi, degree);
+}
+
+double EqualAreaGrid::average_distortion(const Eigen::VectorXd& coefficients) const {
+    if (coefficients.size() != basis_.cols()) {
+        throw InvalidArgumentError("EqualAreaGrid: " + std::to_string(coefficients.size()) +
+                                   " coefficients for a basis of " + std::to_string(basis_.cols()));
+    }
+    const Eigen::VectorXd f = basis_ * coefficients;
     double sum = 0.0;
     for (Eigen::Index k = 0; k < f.size(); ++k) {
         const double value = std::max(f(k), 1e-6);
         sum += std::max(value, 1.0 / value);
     }
     return sum / static_cast<double>(f.size());
+}
+
+double average_expansion_distortion(const Eigen::VectorXd& coefficients, int grid) {
+    const int degree = static_cast<int>(std::lround(std::sqrt(coefficients.size()))) - 1;
+    return EqualAreaGrid(degree, grid).average_distortion(coefficients);
 }
 
 }  // namespace cald

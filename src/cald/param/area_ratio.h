@@ -25,7 +25,18 @@ namespace cald {
 
 /// Eq. 16: mean of max(F, 1/F) of the expansion over the centres of an n by n equal-area grid
 /// (n bands of equal height in cos theta, n equal sectors in phi). Values of the expansion
-/// below 1e-6 are read as 1e-6.
+/// below 1e-6 are read as 1e-6. The grid's basis is computed once, for repeated use.
+class EqualAreaGrid {
+  public:
+    /// \throw InvalidArgumentError if n < 1 or degree outside [0, 200]
+    EqualAreaGrid(int degree, int n);
+    [[nodiscard]] double average_distortion(const Eigen::VectorXd& coefficients) const;
+
+  private:
+    Eigen::MatrixXd basis_;
+};
+
+/// EqualAreaGrid(degree of the coefficients, grid).average_distortion(coefficients).
 [[nodiscard]] double average_expansion_distortion(const Eigen::VectorXd& coefficients, int grid);
 
 }  // namespace cald

@@ -95,10 +95,10 @@ CaldResult map_mesh(const GenusZeroMesh& mesh, const CaldOptions& options) {
     Vertices points = result.initial.points;
     result.initial_metrics = distortion_metrics(object, points);
     result.seconds_initial = seconds_since(start);
+    const EqualAreaGrid cf_grid(options.global.degree, options.cf_grid);
     const auto average_distortion = [&](const Vertices& p) {
         const Eigen::VectorXd ratio = area_scaling_ratio(object, mesh.topology(), p);
-        return average_expansion_distortion(area_ratio_expansion(p, ratio, options.global.degree),
-                                            options.cf_grid);
+        return cf_grid.average_distortion(area_ratio_expansion(p, ratio, options.global.degree));
     };
     double best_cf = average_distortion(points);
     result.history.push_back({0, best_cf, result.initial_metrics.area_distortion,
@@ -108,6 +108,7 @@ CaldResult map_mesh(const GenusZeroMesh& mesh, const CaldOptions& options) {
 
     start = std::chrono::steady_clock::now();
     const LocalSmoother local(mesh);
+    const GlobalSmoother global(options.global);
     // Folds left by Algorithm 1 are swept away first: the guarded steps never add folds, so
     // folds present at the start would otherwise only be removed at the end.
     if (!options.init_only) {
@@ -128,17 +129,17 @@ CaldResult map_mesh(const GenusZeroMesh& mesh, const CaldOptions& options) {
             // Guard: a global step that folds more triangles than it found is shortened
             // (halved up to three times, then skipped), so it cannot undo the bijectivity the
             // local steps maintain.
-            const Vertices moved =
-                global_smoothing(object, mesh.topology(), points, options.global);
+            const Vertices moved = global.step(object, mesh.topology(), points);
             const std::size_t folded = count_folded(object, points);
             double step = 1.0;
             Vertices trial = moved;
-            while (count_folded(object, trial) > folded && step > 0.125) {
+            while (options.global_fold_guard && count_folded(object, trial) > folded &&
+                   step > 0.125) {
                 step /= 2.0;
                 trial = (1.0 - step) * points + step * moved;
                 normalize_rows(trial);
             }
-            if (count_folded(object, trial) > folded) {
+            if (options.global_fold_guard && count_folded(object, trial) > folded) {
                 ++result.global_steps_skipped;
             } else {
                 if (step < 1.0) ++result.global_steps_shortened;
@@ -148,6 +149,13 @@ CaldResult map_mesh(const GenusZeroMesh& mesh, const CaldOptions& options) {
         if (options.local_smoothing) {
             for (int s = 0; s < options.local_steps; ++s) {
                 result.guard_rejections += local.sweep(points).guard_rejections;
+            }
+        }
+        if (!options.global_fold_guard) {
+            for (int pass = 0; pass < options.untangle_passes; ++pass) {
+                const std::vector<int> around = folded_vertices(object, points);
+                if (around.empty()) break;
+                local.sweep(points, around);
             }
         }
         const double cf = average_distortion(points);

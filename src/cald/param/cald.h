@@ -40,6 +40,10 @@ struct CaldOptions {
     int patience = 3;          ///< stop when C_F has not decreased for this many iterations
     int cf_grid = 40;          ///< C_F is averaged over a cf_grid by cf_grid equal-area grid
     int untangle_passes = 50;  ///< sweeps around folded triangles left at the end
+    /// Shorten (halve up to three times) or skip a global step that folds more triangles than
+    /// the map had; off: every global step is taken as the paper does, and the folds it makes
+    /// are swept after the iteration's local steps.
+    bool global_fold_guard = true;
     std::function<void(const CaldProgress&)> progress;
 };
 

@@ -16,14 +16,35 @@
 
 namespace cald {
 
-Vertices global_smoothing(const TriMesh& object, const Topology& topology, const Vertices& sphere,
-                          const GlobalSmoothingOptions& options) {
+namespace {
+constexpr double pi = std::numbers::pi;
+}  // namespace
+
+GlobalSmoother::GlobalSmoother(const GlobalSmoothingOptions& options) : options_(options) {
     if (options.degree < 0 || options.degree > 30 || !(options.clamp >= 1.0) || options.grid < 4 ||
         options.grid > 2000) {
         throw InvalidArgumentError(
             "global_smoothing: need degree in [0, 30], clamp >= 1 and grid in [4, 2000]");
     }
-    constexpr double pi = std::numbers::pi;
+    const int n = options.grid;
+    Eigen::VectorXd theta(n * n), phi(n * n);
+    for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) {
+            theta(i * n + j) = (i + 0.5) * pi / n;
+            phi(i * n + j) = (j + 0.5) * 2.0 * pi / n;
+        }
+    }
+    grid_basis_ = sh_basis(theta, phi, options.degree);
+}
+
+Vertices global_smoothing(const TriMesh& object, const Topology& topology, const Vertices& sphere,
+                          const GlobalSmoothingOptions& options) {
+    return GlobalSmoother(options).step(object, topology, sphere);
+}
+
+Vertices GlobalSmoother::step(const TriMesh& object, const Topology& topology,
+                              const Vertices& sphere) const {
+    const GlobalSmoothingOptions& options = options_;
     const Eigen::VectorXd ratio = area_scaling_ratio(object, topology, sphere);
 
     // Line 3: turn the most distorted vertex (largest |log F|) to the north pole.
@@ -39,14 +60,7 @@ Vertices global_smoothing(const TriMesh& object, const Topology& topology, const
     // the integral of sin theta is exact (cos theta_k - cos theta_k+1); 1/F is taken at the
     // band's mid colatitude and averaged over the grid's longitudes.
     const int n = options.grid;
-    Eigen::VectorXd theta(n * n), phi(n * n);
-    for (int i = 0; i < n; ++i) {
-        for (int j = 0; j < n; ++j) {
-            theta(i * n + j) = (i + 0.5) * pi / n;
-            phi(i * n + j) = (j + 0.5) * 2.0 * pi / n;
-        }
-    }
-    const Eigen::VectorXd f = sh_basis(theta, phi, options.degree) * coefficients;
+    const Eigen::VectorXd f = grid_basis_ * coefficients;
     const double lo = 1.0 / std::sqrt(options.clamp), hi = std::sqrt(options.clamp);
     Eigen::VectorXd g(n + 1);  // G at theta_k = k pi / n
     g(0) = 0.0;

@@ -19,9 +19,22 @@ struct GlobalSmoothingOptions {
     int grid = 50;       ///< the integration grid is grid by grid in (theta, phi)
 };
 
-/// The map after one global smoothing step (points stay on the unit sphere).
-/// \throw InvalidArgumentError if an option is out of range
-/// \throw NumericalError if the expansion cannot be fitted
+/// Global smoothing with its integration grid's basis computed once, for repeated steps.
+class GlobalSmoother {
+  public:
+    /// \throw InvalidArgumentError if an option is out of range
+    explicit GlobalSmoother(const GlobalSmoothingOptions& options = {});
+    /// The map after one step (points stay on the unit sphere).
+    /// \throw NumericalError if the expansion cannot be fitted
+    [[nodiscard]] Vertices step(const TriMesh& object, const Topology& topology,
+                                const Vertices& sphere) const;
+
+  private:
+    GlobalSmoothingOptions options_;
+    Eigen::MatrixXd grid_basis_;  ///< the basis at the grid's band-mid points
+};
+
+/// One step with a fresh GlobalSmoother.
 [[nodiscard]] Vertices global_smoothing(const TriMesh& object, const Topology& topology,
                                         const Vertices& sphere,
                                         const GlobalSmoothingOptions& options = {});

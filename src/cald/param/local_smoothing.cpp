@@ -26,14 +26,6 @@ Eigen::Matrix2d frame_of(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
     return m;
 }
 
-double largest_stretch(const Eigen::Matrix2d& j) {
-    const double e = (j(0, 0) + j(1, 1)) / 2, f = (j(0, 0) - j(1, 1)) / 2;
-    const double g = (j(1, 0) + j(0, 1)) / 2, h = (j(1, 0) - j(0, 1)) / 2;
-    const double q = std::hypot(e, h), r = std::hypot(f, g);
-    const double big = q + r, small = std::abs(q - r);
-    return std::max(big, small > 0.0 ? 1.0 / small : std::numeric_limits<double>::infinity());
-}
-
 }  // namespace
 
 LocalSmoother::LocalSmoother(const GenusZeroMesh& mesh) : mesh_(mesh) {
@@ -53,8 +45,13 @@ LocalSmoother::LocalSmoother(const GenusZeroMesh& mesh) : mesh_(mesh) {
 
 LocalSmoother::Candidate LocalSmoother::evaluate(const Vertices& sphere, int v,
                                                  const Eigen::Vector3d& position) const {
+    // The stretch of triangle f needs only the Gram matrix of its sphere edges:
+    // with J = T S^-1 (T, S the 2-D frames of target and source), J^T J = S^-T (E^T E) S^-1,
+    // E the 3x2 matrix of target edges, so no target frame (no normalisation) is built, and the
+    // largest of G^2 and 1/g^2 is compared squared, with one square root per one-ring.
     const TriMesh& m = mesh_.mesh();
     Candidate c{0, 0.0};
+    double worst_squared = 0.0;
     for (const int f : mesh_.one_rings().faces[static_cast<std::size_t>(v)]) {
         Eigen::Vector3d q[3];
         for (int k = 0; k < 3; ++k) {
@@ -64,15 +61,31 @@ LocalSmoother::Candidate LocalSmoother::evaluate(const Vertices& sphere, int v,
         const double spherical = spherical_triangle_area(q[0], q[1], q[2]);
         if (!(spherical > 0.0)) {
             ++c.folded;
-            c.worst_stretch = std::numeric_limits<double>::infinity();
+            worst_squared = std::numeric_limits<double>::infinity();
             continue;
         }
-        const double chord = 0.5 * (q[1] - q[0]).cross(q[2] - q[0]).norm();
-        const Eigen::Matrix2d j = frame_of(q[0], q[1], q[2]) *
-                                  inverse_frame_[static_cast<std::size_t>(f)] *
-                                  std::sqrt(spherical / chord);
-        c.worst_stretch = std::max(c.worst_stretch, largest_stretch(j));
+        const Eigen::Vector3d e1 = q[1] - q[0], e2 = q[2] - q[0];
+        const double g11 = e1.squaredNorm(), g12 = e1.dot(e2), g22 = e2.squaredNorm();
+        const double gram_det = g11 * g22 - g12 * g12;  // (2 chord area)^2
+        if (!(gram_det > 0.0)) {
+            worst_squared = std::numeric_limits<double>::infinity();
+            continue;
+        }
+        // Rescale the chord triangle to the spherical triangle's area.
+        const double scale = spherical / (0.5 * std::sqrt(gram_det));
+        const Eigen::Matrix2d& s = inverse_frame_[static_cast<std::size_t>(f)];
+        Eigen::Matrix2d gram;
+        gram << g11, g12, g12, g22;
+        const Eigen::Matrix2d mtm = s.transpose() * gram * s * scale;
+        const double trace = mtm(0, 0) + mtm(1, 1);
+        const double det = mtm(0, 0) * mtm(1, 1) - mtm(0, 1) * mtm(1, 0);
+        const double big = 0.5 * trace + std::sqrt(std::max(0.25 * trace * trace - det, 0.0));
+        const double small = big > 0.0 ? det / big : 0.0;
+        worst_squared =
+            std::max({worst_squared, big,
+                      small > 0.0 ? 1.0 / small : std::numeric_limits<double>::infinity()});
     }
+    c.worst_stretch = std::sqrt(worst_squared);
     return c;
 }
 

@@ -27,6 +27,8 @@ Eigen::MatrixXd sh_basis(const Eigen::VectorXd& theta, const Eigen::VectorXd& ph
         return P[static_cast<std::size_t>(l * (L + 1) + m)];
     };
     const double sqrt2 = std::numbers::sqrt2;
+    std::vector<double> cos_m(static_cast<std::size_t>(L + 1)),
+        sin_m(static_cast<std::size_t>(L + 1));
     for (Eigen::Index i = 0; i < theta.size(); ++i) {
         const double x = std::cos(theta(i)), s = std::sin(theta(i));
         at(0, 0) = 1.0 / std::sqrt(4.0 * std::numbers::pi);
@@ -43,11 +45,19 @@ Eigen::MatrixXd sh_basis(const Eigen::VectorXd& theta, const Eigen::VectorXd& ph
                 at(l, m) = a * (x * at(l - 1, m) - b * at(l - 2, m));
             }
         }
+        // cos(m phi) and sin(m phi) by the angle-addition recurrence: two libm calls per point.
+        const double c1 = std::cos(phi(i)), s1 = std::sin(phi(i));
+        cos_m[0] = 1.0;
+        sin_m[0] = 0.0;
+        for (int m = 1; m <= L; ++m) {
+            cos_m[m] = cos_m[m - 1] * c1 - sin_m[m - 1] * s1;
+            sin_m[m] = sin_m[m - 1] * c1 + cos_m[m - 1] * s1;
+        }
         for (int l = 0; l <= L; ++l) {
             Y(i, sh_index(l, 0)) = at(l, 0);
             for (int m = 1; m <= l; ++m) {
-                Y(i, sh_index(l, m)) = sqrt2 * at(l, m) * std::cos(m * phi(i));
-                Y(i, sh_index(l, -m)) = sqrt2 * at(l, m) * std::sin(m * phi(i));
+                Y(i, sh_index(l, m)) = sqrt2 * at(l, m) * cos_m[m];
+                Y(i, sh_index(l, -m)) = sqrt2 * at(l, m) * sin_m[m];
             }
         }
     }
