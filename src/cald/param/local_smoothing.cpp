@@ -11,22 +11,9 @@
 
 #include "cald/core/geometry.h"
 #include "cald/core/sphere.h"
+#include "cald/param/metrics.h"
 
 namespace cald {
-namespace {
-
-Eigen::Matrix2d frame_of(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
-                         const Eigen::Vector3d& p2) {
-    const Eigen::Vector3d e1 = p1 - p0, e2 = p2 - p0;
-    const double l1 = e1.norm();
-    const Eigen::Vector3d u = e1 / l1;
-    const Eigen::Vector3d w = (e2 - e2.dot(u) * u).normalized();
-    Eigen::Matrix2d m;
-    m << l1, e2.dot(u), 0.0, e2.dot(w);
-    return m;
-}
-
-}  // namespace
 
 LocalSmoother::LocalSmoother(const GenusZeroMesh& mesh) : mesh_(mesh) {
     const TriMesh& m = mesh.mesh();
@@ -39,7 +26,7 @@ LocalSmoother::LocalSmoother(const GenusZeroMesh& mesh) : mesh_(mesh) {
         const Eigen::Vector3d p0 = m.V.row(m.F(f, 0)).transpose() * length;
         const Eigen::Vector3d p1 = m.V.row(m.F(f, 1)).transpose() * length;
         const Eigen::Vector3d p2 = m.V.row(m.F(f, 2)).transpose() * length;
-        inverse_frame_[static_cast<std::size_t>(f)] = frame_of(p0, p1, p2).inverse();
+        inverse_frame_[static_cast<std::size_t>(f)] = planar_frame(p0, p1, p2).inverse();
     }
 }
 

@@ -20,7 +20,13 @@ namespace {
 constexpr double min_ratio = 1e-12;
 constexpr double max_ratio = 1e12;
 
-/// The triangle in a 2-D frame of its own plane: columns are p1 - p0 and p2 - p0.
+double angle(const Eigen::Vector3d& at, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+    const Eigen::Vector3d x = b - at, y = c - at;
+    return std::atan2(x.cross(y).norm(), x.dot(y));
+}
+
+}  // namespace
+
 Eigen::Matrix2d planar_frame(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
                              const Eigen::Vector3d& p2) {
     const Eigen::Vector3d e1 = p1 - p0, e2 = p2 - p0;
@@ -31,13 +37,6 @@ Eigen::Matrix2d planar_frame(const Eigen::Vector3d& p0, const Eigen::Vector3d& p
     m << l1, e2.dot(u), 0.0, e2.dot(w);
     return m;
 }
-
-double angle(const Eigen::Vector3d& at, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
-    const Eigen::Vector3d x = b - at, y = c - at;
-    return std::atan2(x.cross(y).norm(), x.dot(y));
-}
-
-}  // namespace
 
 Eigen::Vector2d triangle_stretch(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
                                  const Eigen::Vector3d& p2, const Eigen::Vector3d& q0,

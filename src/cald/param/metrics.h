@@ -38,6 +38,11 @@ struct DistortionMetrics {
 /// \throw InvalidArgumentError if the sizes differ or the object has no area
 [[nodiscard]] DistortionMetrics distortion_metrics(const TriMesh& object, const Vertices& sphere);
 
+/// The triangle in a 2-D frame of its own plane: columns are p1 - p0 and p2 - p0, the first
+/// along the x axis (so the matrix is upper triangular with a positive diagonal).
+[[nodiscard]] Eigen::Matrix2d planar_frame(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                                           const Eigen::Vector3d& p2);
+
 /// Singular values (largest first) of the linear map that takes triangle (p0, p1, p2) to
 /// (q0, q1, q2), each measured in its own plane. Non-finite when the source is degenerate.
 [[nodiscard]] Eigen::Vector2d triangle_stretch(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
