@@ -125,7 +125,8 @@ int run_map(MapOptions& options) {
     j["guards"] = {{"local_moves_refused", result.guard_rejections},
                    {"global_steps_shortened", result.global_steps_shortened},
                    {"global_steps_skipped", result.global_steps_skipped},
-                   {"flips_untangled", result.untangled_flips}};
+                   {"flips_untangled", result.untangled_flips},
+                   {"regions_reembedded", result.untangle_regions}};
     nlohmann::ordered_json history = nlohmann::ordered_json::array();
     for (const CaldIteration& it : result.history) {
         history.push_back({{"iteration", it.iteration},

@@ -48,7 +48,8 @@ add_library(cald_param
     param/harmonic.cpp
     param/initial_map.cpp
     param/local_smoothing.cpp
-    param/metrics.cpp)
+    param/metrics.cpp
+    param/untangle.cpp)
 add_library(cald::param ALIAS cald_param)
 target_link_libraries(cald_param PUBLIC cald_core cald_sh PRIVATE CHOLMOD::CHOLMOD cald_warnings)
 

@@ -13,6 +13,7 @@
 #include "cald/core/subdivide.h"
 #include "cald/param/area_ratio.h"
 #include "cald/param/local_smoothing.h"
+#include "cald/param/untangle.h"
 
 namespace cald {
 namespace {
@@ -192,6 +193,12 @@ CaldResult map_mesh(const GenusZeroMesh& mesh, const CaldOptions& options) {
         if (around.empty()) break;
         local.sweep(best, around);
         report("untangle", pass + 1, best_cf);
+    }
+    if (!options.init_only && count_folded(object, best) > 0) {
+        // Folds the local moves could not undo: re-embed the regions around them (Tutte, in a
+        // gnomonic chart), then let the guarded local steps relax the re-embedded regions.
+        result.untangle_regions = untangle(mesh, best).regions;
+        for (int s = 0; s < options.local_steps; ++s) local.sweep(best);
     }
     result.final_metrics = distortion_metrics(object, best);
     result.untangled_flips =
