@@ -2,7 +2,7 @@
 // the original CALD (SPHARM-MAT under Octave) where bench/reference_cald.csv has it.
 //
 //   build/release/bench/bench_map [--meshes DIR] [--max-vertices N] [--csv OUT.csv]
-//                                 [--no-ablations] [--only NAME]
+//                                 [--markdown OUT.md] [--no-ablations] [--only NAME]
 // Prints one row per mesh: time, iterations, initial and final Ca / Ca_obj / Cs / Cws, flips,
 // the ablations' final Ca, and the original CALD's Ca / Ca_obj / Cs / seconds with the speed-up.
 
@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
     std::filesystem::path dir = source / ".." / "shared" / "data" / "meshes";
     if (!std::filesystem::is_directory(dir)) dir = source / "data";
     long max_vertices = 1L << 40;
-    std::string csv_path, only;
+    std::string csv_path, markdown_path, only;
     bool ablations = true;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
@@ -71,6 +71,8 @@ int main(int argc, char** argv) {
             max_vertices = std::stol(argv[++i]);
         else if (a == "--csv" && i + 1 < argc)
             csv_path = argv[++i];
+        else if (a == "--markdown" && i + 1 < argc)
+            markdown_path = argv[++i];
         else if (a == "--only" && i + 1 < argc)
             only = argv[++i];
         else if (a == "--no-ablations")
@@ -78,7 +80,7 @@ int main(int argc, char** argv) {
         else {
             std::fprintf(stderr,
                          "usage: bench_map [--meshes DIR] [--max-vertices N] [--csv F] "
-                         "[--no-ablations] [--only NAME]\n");
+                         "[--markdown F] [--no-ablations] [--only NAME]\n");
             return 1;
         }
     }
@@ -103,6 +105,15 @@ int main(int argc, char** argv) {
         "%-34s %7s %7s %4s | %6s %6s | %6s %8s %6s %7s %5s | %6s %6s %6s | %6s %8s %6s %7s %6s\n",
         "mesh", "verts", "sec", "it", "initCa", "initCs", "Ca", "Ca_obj", "Cs", "Cws", "flips",
         "initA", "noGlob", "noLoc", "CALDCa", "CALDCaO", "CALDCs", "CALDs", "speed");
+    std::ofstream md;
+    int compared = 0, ca_ok = 0, ca_obj_ok = 0, cs_ok = 0, all_ok = 0, fast = 0, no_flips = 0;
+    int rows = 0, beats_init = 0, beats_no_global = 0, beats_no_local = 0;
+    if (!markdown_path.empty()) {
+        md.open(markdown_path);
+        md << "| mesh | V | s | it | init Ca | Ca | Ca_obj | Cs | Cws | flips | init-only Ca | "
+              "no-global Ca | no-local Ca | CALD Ca | CALD Ca_obj | CALD Cs | CALD s | speed-up |\n"
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    }
     for (const auto& path : files) {
         std::string name = path.filename().string();
         name = name.substr(0, name.find(".off"));
@@ -137,6 +148,41 @@ int main(int argc, char** argv) {
             std::printf(" %6s %8s %6s %7s %6s\n", "-", "-", "-", "-", "-");
         }
         std::fflush(stdout);
+        ++rows;
+        no_flips += f.flipped_triangles == 0;
+        beats_init += f.area_distortion < init_ca;
+        beats_no_global += ablations && f.area_distortion < no_global;
+        beats_no_local += ablations && f.area_distortion < no_local;
+        if (r.seconds > 0) {
+            ++compared;
+            const bool a = f.area_distortion <= r.ca,
+                       b = f.area_distortion_object_weighted <= r.ca_obj,
+                       c = f.length_distortion <= r.cs;
+            ca_ok += a;
+            ca_obj_ok += b;
+            cs_ok += c;
+            all_ok += a && b && c && f.flipped_triangles == 0;
+            fast += r.seconds / full.seconds >= 20.0;
+        }
+        if (md) {
+            char line[512];
+            std::snprintf(
+                line, sizeof line,
+                "| %s | %ld | %.2f | %d | %.3f | %.3f | %.4g | %.3f | %.4g | %zu | %.3f | "
+                "%.3f | %.3f |",
+                name.c_str(), static_cast<long>(mesh.mesh().num_vertices()), full.seconds,
+                full.result.iterations, i0.area_distortion, f.area_distortion,
+                f.area_distortion_object_weighted, f.length_distortion, f.worst_length_distortion,
+                f.flipped_triangles, init_ca, no_global, no_local);
+            md << line;
+            if (r.seconds > 0) {
+                std::snprintf(line, sizeof line, " %.3f | %.4g | %.3f | %.2f | %.1fx |\n", r.ca,
+                              r.ca_obj, r.cs, r.seconds, r.seconds / full.seconds);
+            } else {
+                std::snprintf(line, sizeof line, " - | - | - | - | - |\n");
+            }
+            md << line;
+        }
         if (csv) {
             csv << name << ',' << mesh.mesh().num_vertices() << ',' << full.seconds << ','
                 << full.result.iterations << ',' << full.result.converged << ','
@@ -146,6 +192,23 @@ int main(int argc, char** argv) {
                 << no_global << ',' << no_local << ',' << r.ca << ',' << r.ca_obj << ',' << r.cs
                 << ',' << r.seconds << '\n';
         }
+    }
+    std::printf(
+        "\n%d meshes, %d without flips; full map has lower Ca than init-only on %d, "
+        "than no-global on %d, than no-local on %d\n",
+        rows, no_flips, beats_init, beats_no_global, beats_no_local);
+    std::printf(
+        "vs the original CALD on %d meshes: Ca no worse on %d, Ca_obj on %d, Cs on %d, "
+        "all three and no flip on %d, at least 20x faster on %d\n",
+        compared, ca_ok, ca_obj_ok, cs_ok, all_ok, fast);
+    if (md) {
+        md << "\n"
+           << rows << " meshes, " << no_flips << " without flips; the full map has lower Ca "
+           << "than init-only on " << beats_init << ", than no-global on " << beats_no_global
+           << ", than no-local on " << beats_no_local << ".\n\nAgainst the original CALD on "
+           << compared << " meshes: Ca no worse on " << ca_ok << ", Ca_obj on " << ca_obj_ok
+           << ", Cs on " << cs_ok << ", all three and no flip on " << all_ok
+           << ", at least 20x faster on " << fast << ".\n";
     }
     return 0;
 }
