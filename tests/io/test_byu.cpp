@@ -5,6 +5,7 @@
 #include "cald/core/errors.h"
 #include "cald/core/shapes.h"
 #include "cald/io/mesh_io.h"
+#include "support/read_error.h"
 #include "support/test_data.h"
 
 namespace cald {
@@ -16,15 +17,9 @@ LoadedMesh read_byu_text(const std::string& text) {
 
 /// The message of the IoError that reading `text` throws; checks it names reader and source.
 std::string io_error(const std::string& text) {
-    try {
-        (void)read_byu_text(text);
-    } catch (const IoError& e) {
-        const std::string what = e.what();
-        EXPECT_EQ(what.rfind("read_byu: x.byu: ", 0), 0u) << what;
-        return what;
-    }
-    ADD_FAILURE() << "expected IoError";
-    return {};
+    const std::string what = test::read_error(text, MeshFormat::byu, "x.byu");
+    EXPECT_EQ(what.rfind("read_byu: x.byu: ", 0), 0u) << what;
+    return what;
 }
 
 void expect_io_error(const std::string& text, const std::string& fragment) {

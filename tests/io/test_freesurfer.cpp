@@ -9,6 +9,7 @@
 #include "cald/core/errors.h"
 #include "cald/core/shapes.h"
 #include "cald/io/mesh_io.h"
+#include "support/read_error.h"
 #include "support/test_data.h"
 
 namespace cald {
@@ -19,15 +20,9 @@ LoadedMesh read_fs(const std::string& bytes) {
 }
 
 std::string io_error(const std::string& bytes) {
-    try {
-        (void)read_fs(bytes);
-    } catch (const IoError& e) {
-        const std::string what = e.what();
-        EXPECT_EQ(what.rfind("read_freesurfer: lh.white: byte ", 0), 0u) << what;
-        return what;
-    }
-    ADD_FAILURE() << "expected IoError";
-    return {};
+    const std::string what = test::read_error(bytes, MeshFormat::freesurfer, "lh.white");
+    EXPECT_EQ(what.rfind("read_freesurfer: lh.white: byte ", 0), 0u) << what;
+    return what;
 }
 
 void expect_io_error(const std::string& bytes, const std::string& fragment) {

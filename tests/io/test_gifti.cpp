@@ -10,6 +10,7 @@
 #include "cald/core/errors.h"
 #include "cald/core/shapes.h"
 #include "cald/io/mesh_io.h"
+#include "support/read_error.h"
 #include "support/test_data.h"
 
 namespace cald {
@@ -22,15 +23,9 @@ LoadedMesh read_gii(const std::string& bytes) {
 /// The message of the IoError that reading `bytes` throws; checks it names the reader, the
 /// source and a line.
 std::string io_error(const std::string& bytes) {
-    try {
-        (void)read_gii(bytes);
-    } catch (const IoError& e) {
-        const std::string what = e.what();
-        EXPECT_EQ(what.rfind("read_gifti: x.gii: line ", 0), 0u) << what;
-        return what;
-    }
-    ADD_FAILURE() << "expected IoError";
-    return {};
+    const std::string what = test::read_error(bytes, MeshFormat::gifti, "x.gii");
+    EXPECT_EQ(what.rfind("read_gifti: x.gii: line ", 0), 0u) << what;
+    return what;
 }
 
 void expect_io_error(const std::string& bytes, const std::string& fragment) {

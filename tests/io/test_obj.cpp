@@ -12,6 +12,7 @@
 #include "cald/core/geometry.h"
 #include "cald/core/shapes.h"
 #include "cald/io/mesh_io.h"
+#include "support/read_error.h"
 #include "support/test_data.h"
 
 namespace {
@@ -25,16 +26,7 @@ cald::LoadedMesh read_obj_text(std::string_view text) {
 /// The message of the IoError reading `bytes` throws; a test failure if it throws none.
 std::string read_error(std::string_view bytes, MeshFormat format = MeshFormat::obj,
                        std::string_view source = "x.obj") {
-    try {
-        (void)cald::read_mesh_from_memory(bytes, format, source);
-    } catch (const cald::IoError& e) {
-        return e.what();
-    } catch (const std::exception& e) {
-        ADD_FAILURE() << "not an IoError: " << e.what();
-        return {};
-    }
-    ADD_FAILURE() << "no error reading:\n" << bytes.substr(0, 200);
-    return {};
+    return cald::test::read_error(bytes, format, source);
 }
 
 bool contains(const std::string& text, std::string_view part) {

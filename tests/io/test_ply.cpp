@@ -15,6 +15,7 @@
 #include "cald/core/geometry.h"
 #include "cald/core/shapes.h"
 #include "cald/io/mesh_io.h"
+#include "support/read_error.h"
 #include "support/test_data.h"
 
 namespace {
@@ -26,16 +27,7 @@ cald::LoadedMesh read_ply_bytes(std::string_view bytes) {
 }
 
 std::string read_error(std::string_view bytes) {
-    try {
-        (void)read_ply_bytes(bytes);
-    } catch (const cald::IoError& e) {
-        return e.what();
-    } catch (const std::exception& e) {
-        ADD_FAILURE() << "not an IoError: " << e.what();
-        return {};
-    }
-    ADD_FAILURE() << "no error reading:\n" << bytes.substr(0, 300);
-    return {};
+    return cald::test::read_error(bytes, MeshFormat::ply, "x.ply");
 }
 
 bool contains(const std::string& text, std::string_view part) {

@@ -17,6 +17,7 @@
 #include "cald/core/geometry.h"
 #include "cald/core/shapes.h"
 #include "cald/io/mesh_io.h"
+#include "support/read_error.h"
 #include "support/test_data.h"
 
 namespace {
@@ -28,16 +29,7 @@ cald::LoadedMesh read_stl_bytes(std::string_view bytes) {
 }
 
 std::string read_error(std::string_view bytes) {
-    try {
-        (void)read_stl_bytes(bytes);
-    } catch (const cald::IoError& e) {
-        return e.what();
-    } catch (const std::exception& e) {
-        ADD_FAILURE() << "not an IoError: " << e.what();
-        return {};
-    }
-    ADD_FAILURE() << "no error reading:\n" << bytes.substr(0, 200);
-    return {};
+    return cald::test::read_error(bytes, MeshFormat::stl, "x.stl");
 }
 
 bool contains(const std::string& text, std::string_view part) {

@@ -7,6 +7,7 @@
 #include "cald/core/errors.h"
 #include "cald/core/shapes.h"
 #include "cald/io/mesh_io.h"
+#include "support/read_error.h"
 #include "support/test_data.h"
 
 namespace cald {
@@ -19,18 +20,12 @@ LoadedMesh read_vtk_bytes(const std::string& bytes) {
 /// The message of the IoError that reading `bytes` throws; checks it names the reader, the
 /// source and a place.
 std::string io_error(const std::string& bytes) {
-    try {
-        (void)read_vtk_bytes(bytes);
-    } catch (const IoError& e) {
-        const std::string what = e.what();
-        EXPECT_EQ(what.rfind("read_vtk: x.vtk: ", 0), 0u) << what;
-        EXPECT_TRUE(what.find(": line ") != std::string::npos ||
-                    what.find(": byte ") != std::string::npos)
-            << what;
-        return what;
-    }
-    ADD_FAILURE() << "expected IoError";
-    return {};
+    const std::string what = test::read_error(bytes, MeshFormat::vtk, "x.vtk");
+    EXPECT_EQ(what.rfind("read_vtk: x.vtk: ", 0), 0u) << what;
+    EXPECT_TRUE(what.find(": line ") != std::string::npos ||
+                what.find(": byte ") != std::string::npos)
+        << what;
+    return what;
 }
 
 void expect_io_error(const std::string& bytes, const std::string& fragment) {
