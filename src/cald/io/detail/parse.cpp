@@ -137,7 +137,31 @@ std::string shown_token(std::string_view token) {
     return out;
 }
 
-std::string quoted_token(std::string_view token) { return "'" + shown_token(token) + "'"; }
+std::string quoted_token(std::string_view token) {
+    std::string out = shown_token(token);
+    out.insert(out.begin(), '\'');  // (not "'" + ..., which trips GCC 12's -Wrestrict)
+    out.push_back('\'');
+    return out;
+}
+
+void append_vertex_lines(std::string& out, const Vertices& positions, std::string_view prefix) {
+    out.reserve(out.size() + static_cast<std::size_t>(positions.rows()) * 60);
+    for (Eigen::Index v = 0; v < positions.rows(); ++v) {
+        out += prefix;
+        out += format_double(positions(v, 0)) + " " + format_double(positions(v, 1)) + " " +
+               format_double(positions(v, 2)) + "\n";
+    }
+}
+
+void append_triangle_lines(std::string& out, const Faces& faces, std::string_view prefix,
+                           long long base) {
+    out.reserve(out.size() + static_cast<std::size_t>(faces.rows()) * 24);
+    for (Eigen::Index f = 0; f < faces.rows(); ++f) {
+        out += prefix;
+        out += std::to_string(faces(f, 0) + base) + " " + std::to_string(faces(f, 1) + base) + " " +
+               std::to_string(faces(f, 2) + base) + "\n";
+    }
+}
 
 std::string format_double(double value) {
     char buffer[64];

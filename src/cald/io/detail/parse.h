@@ -9,6 +9,8 @@
 #include <string>
 #include <string_view>
 
+#include "cald/core/trimesh.h"
+
 namespace cald::io_detail {
 
 /// "read_off: mesh.off: line 12: " -- the prefix of every reader message.
@@ -121,6 +123,12 @@ void append_binary(std::string& out, T value, std::endian order) {
 std::string shown_token(std::string_view token);
 /// shown_token in single quotes.
 std::string quoted_token(std::string_view token);
+
+/// Appends one text line per vertex: `prefix` then the three coordinates (exact round trip).
+void append_vertex_lines(std::string& out, const Vertices& positions, std::string_view prefix);
+/// Appends one text line per triangle: `prefix` then the three indices plus `base`.
+void append_triangle_lines(std::string& out, const Faces& faces, std::string_view prefix,
+                           long long base);
 
 /// Shortest text that reads back to the same double.
 std::string format_double(double value);

@@ -273,17 +273,8 @@ LoadedMesh read_obj(std::string_view bytes, std::string_view source) {
 
 std::string write_obj(const TriMesh& mesh, const WriteOptions&) {
     std::string out;
-    out.reserve(static_cast<std::size_t>(mesh.num_vertices()) * 60 +
-                static_cast<std::size_t>(mesh.num_faces()) * 24);
-    for (Eigen::Index v = 0; v < mesh.num_vertices(); ++v) {
-        out += "v " + format_double(mesh.V(v, 0)) + " " + format_double(mesh.V(v, 1)) + " " +
-               format_double(mesh.V(v, 2)) + "\n";
-    }
-    for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
-        out += "f " + std::to_string(static_cast<long long>(mesh.F(f, 0)) + 1) + " " +
-               std::to_string(static_cast<long long>(mesh.F(f, 1)) + 1) + " " +
-               std::to_string(static_cast<long long>(mesh.F(f, 2)) + 1) + "\n";
-    }
+    append_vertex_lines(out, mesh.V, "v ");
+    append_triangle_lines(out, mesh.F, "f ", 1);
     return out;
 }
 

@@ -63,16 +63,8 @@ LoadedMesh read_off(std::string_view bytes, std::string_view source) {
 std::string write_off(const TriMesh& mesh, const WriteOptions&) {
     std::string out = "OFF\n" + std::to_string(mesh.num_vertices()) + " " +
                       std::to_string(mesh.num_faces()) + " 0\n";
-    out.reserve(out.size() + static_cast<std::size_t>(mesh.num_vertices()) * 60 +
-                static_cast<std::size_t>(mesh.num_faces()) * 24);
-    for (Eigen::Index v = 0; v < mesh.num_vertices(); ++v) {
-        out += format_double(mesh.V(v, 0)) + " " + format_double(mesh.V(v, 1)) + " " +
-               format_double(mesh.V(v, 2)) + "\n";
-    }
-    for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
-        out += "3 " + std::to_string(mesh.F(f, 0)) + " " + std::to_string(mesh.F(f, 1)) + " " +
-               std::to_string(mesh.F(f, 2)) + "\n";
-    }
+    append_vertex_lines(out, mesh.V, "");
+    append_triangle_lines(out, mesh.F, "3 ", 0);
     return out;
 }
 

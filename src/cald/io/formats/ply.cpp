@@ -687,15 +687,8 @@ std::string write_ply(const TriMesh& mesh, const WriteOptions& options) {
         }
         return out;
     }
-    out.reserve(out.size() + nv * 60 + nf * 24);
-    for (Eigen::Index v = 0; v < mesh.num_vertices(); ++v) {
-        out += format_double(mesh.V(v, 0)) + " " + format_double(mesh.V(v, 1)) + " " +
-               format_double(mesh.V(v, 2)) + "\n";
-    }
-    for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
-        out += "3 " + std::to_string(mesh.F(f, 0)) + " " + std::to_string(mesh.F(f, 1)) + " " +
-               std::to_string(mesh.F(f, 2)) + "\n";
-    }
+    append_vertex_lines(out, mesh.V, "");
+    append_triangle_lines(out, mesh.F, "3 ", 0);
     return out;
 }
 
