@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job on a mesh the repository ships: read it, check that it can be mapped to the
-# sphere, and write the JSON report. Installs what it needs and builds cald first.
+# sphere, map it (CALD), and write the sphere mesh and the JSON reports. Installs what it needs
+# and builds cald first.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -15,4 +16,5 @@ mkdir -p out/demo
 echo "\$ cald check $mesh --report out/demo/hippocampus.check.json"
 "$cald" check "$mesh" --report out/demo/hippocampus.check.json
 echo
-echo "wrote out/demo/hippocampus.check.json"
+echo "\$ cald map $mesh -o out/demo/hippocampus.sphere.off --report out/demo/hippocampus.map.json"
+"$cald" map --quiet "$mesh" -o out/demo/hippocampus.sphere.off --report out/demo/hippocampus.map.json
