@@ -143,6 +143,7 @@ int run_map(MapOptions& options) {
                     {"local_steps", o.local_steps},
                     {"max_iterations", o.max_iterations},
                     {"patience", o.patience},
+                    {"cf_tolerance", o.cf_tolerance},
                     {"degree", o.global.degree},
                     {"clamp", o.global.clamp},
                     {"grid", o.global.grid},
@@ -208,6 +209,11 @@ void add_map_command(CLI::App& app, Action& action) {
     cmd->add_option("--patience", c.patience,
                     "Stop when C_F has not decreased for this many iterations (paper: 3)")
         ->check(CLI::Range(1, 1000))
+        ->capture_default_str();
+    cmd->add_option("--cf-tolerance", c.cf_tolerance,
+                    "C_F must fall by more than this fraction to count as decreased (0: the "
+                    "paper's literal test)")
+        ->check(CLI::Range(0.0, 0.5))
         ->capture_default_str();
     cmd->add_option("--degree", c.global.degree, "Degree of the ASRF expansion (paper: 6)")
         ->check(CLI::Range(0, 30))

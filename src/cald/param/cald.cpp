@@ -54,10 +54,10 @@ CaldResult map_mesh(const GenusZeroMesh& mesh, const CaldOptions& options);
 CaldResult cald_map(const GenusZeroMesh& input, const CaldOptions& options) {
     if (options.local_steps < 0 || options.max_iterations < 0 || options.patience < 1 ||
         options.cf_grid < 2 || options.untangle_passes < 0 || options.max_edge < 0.0 ||
-        options.min_vertices < 0) {
+        options.min_vertices < 0 || !(options.cf_tolerance >= 0.0 && options.cf_tolerance < 1.0)) {
         throw InvalidArgumentError(
             "cald_map: need local_steps >= 0, max_iterations >= 0, patience >= 1, cf_grid >= 2, "
-            "max_edge >= 0, min_vertices >= 0");
+            "max_edge >= 0, min_vertices >= 0, 0 <= cf_tolerance < 1");
     }
     // Preprocessing: the edge limit is in units of the object scaled to area 4 pi.
     const double scale = std::sqrt(4.0 * std::numbers::pi / surface_area(input.mesh()));
@@ -174,7 +174,7 @@ CaldResult map_mesh(const GenusZeroMesh& mesh, const CaldOptions& options) {
             best_kept_cf = cf;
             result.best_iteration = it;
         }
-        if (cf < best_cf) {
+        if (cf < best_cf * (1.0 - options.cf_tolerance)) {
             best_cf = cf;
             since_better = 0;
         } else if (++since_better >= options.patience) {
