@@ -166,14 +166,19 @@ int main(int argc, char** argv) {
         }
         if (md) {
             char line[512];
+            char no_global_text[32] = "-", no_local_text[32] = "-";
+            if (ablations) {
+                std::snprintf(no_global_text, sizeof no_global_text, "%.3f", no_global);
+                std::snprintf(no_local_text, sizeof no_local_text, "%.3f", no_local);
+            }
             std::snprintf(
                 line, sizeof line,
                 "| %s | %ld | %.2f | %d | %.3f | %.3f | %.4g | %.3f | %.4g | %zu | %.3f | "
-                "%.3f | %.3f |",
+                "%s | %s |",
                 name.c_str(), static_cast<long>(mesh.mesh().num_vertices()), full.seconds,
                 full.result.iterations, i0.area_distortion, f.area_distortion,
                 f.area_distortion_object_weighted, f.length_distortion, f.worst_length_distortion,
-                f.flipped_triangles, init_ca, no_global, no_local);
+                f.flipped_triangles, init_ca, no_global_text, no_local_text);
             md << line;
             if (r.seconds > 0) {
                 std::snprintf(line, sizeof line, " %.3f | %.4g | %.3f | %.2f | %.1fx |\n", r.ca,

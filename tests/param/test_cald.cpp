@@ -6,8 +6,10 @@
 #include "cald/core/genus_zero_mesh.h"
 #include "cald/core/shapes.h"
 #include "cald/core/sphere.h"
+#include "cald/core/topology.h"
 #include "cald/io/mesh_io.h"
 #include "cald/param/cald.h"
+#include "cald/param/harmonic.h"
 #include "cald/param/initial_map.h"
 #include "support/test_data.h"
 
@@ -82,6 +84,41 @@ TEST(CaldTest, CoarseMeshIsRefinedAndItsOwnTrianglesStayUnfolded) {
     EXPECT_EQ(r.refined_object.V.topRows(4), mesh.mesh().V);
     expect_valid_sphere_map(mesh, r.points);
     EXPECT_EQ(r.final_input_metrics.flipped_triangles, 0u);
+}
+
+TEST(HarmonicTest, SystemWithoutAFixedVertexIsANumericalError) {
+    const TriMesh m = icosphere(1);
+    const Topology topology(m);
+    const std::vector<param_detail::Role> all_free(static_cast<std::size_t>(m.num_vertices()),
+                                                   param_detail::Role::free);
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(m.num_vertices());
+    try {
+        (void)param_detail::solve_harmonic(
+            topology, param_detail::inverse_length_weights(m, topology), all_free, zero, zero);
+        FAIL() << "expected NumericalError";
+    } catch (const NumericalError& e) {
+        EXPECT_NE(std::string(e.what()).find("solve_harmonic"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("42-unknown"), std::string::npos) << e.what();
+    }
+}
+
+TEST(HarmonicTest, SolutionStaysBetweenTheFixedValues) {
+    // Two vertices of the cube held at 0 and 1: every other value lies between them (the
+    // discrete maximum principle, which the latitude of Algorithm 1 relies on).
+    const TriMesh m = cube(2);
+    const Topology topology(m);
+    std::vector<param_detail::Role> role(static_cast<std::size_t>(m.num_vertices()),
+                                         param_detail::Role::free);
+    Eigen::VectorXd value = Eigen::VectorXd::Zero(m.num_vertices());
+    role[0] = role[static_cast<std::size_t>(m.num_vertices() - 1)] = param_detail::Role::fixed;
+    value(m.num_vertices() - 1) = 1.0;
+    const Eigen::VectorXd x =
+        param_detail::solve_harmonic(topology, param_detail::inverse_length_weights(m, topology),
+                                     role, value, Eigen::VectorXd::Zero(m.num_vertices()));
+    EXPECT_GE(x.minCoeff(), 0.0);
+    EXPECT_LE(x.maxCoeff(), 1.0);
+    EXPECT_EQ(x(0), 0.0);
+    EXPECT_EQ(x(m.num_vertices() - 1), 1.0);
 }
 
 TEST(CaldTest, OutOfRangeOptionsAreRefused) {
