@@ -144,6 +144,7 @@ int run_map(MapOptions& options) {
                     {"max_iterations", o.max_iterations},
                     {"patience", o.patience},
                     {"cf_tolerance", o.cf_tolerance},
+                    {"cf_log_fit", o.cf_log_fit},
                     {"degree", o.global.degree},
                     {"clamp", o.global.clamp},
                     {"grid", o.global.grid},
@@ -215,6 +216,9 @@ void add_map_command(CLI::App& app, Action& action) {
                     "paper's literal test)")
         ->check(CLI::Range(0.0, 0.5))
         ->capture_default_str();
+    cmd->add_flag(
+        "--cf-linear-fit", [&c](std::int64_t) { c.cf_log_fit = false; },
+        "Stop test on the expansion of F itself, as eq. 16 (default: of log F)");
     cmd->add_option("--degree", c.global.degree, "Degree of the ASRF expansion (paper: 6)")
         ->check(CLI::Range(0, 30))
         ->capture_default_str();

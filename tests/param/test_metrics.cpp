@@ -5,6 +5,8 @@
 
 #include "cald/core/errors.h"
 #include "cald/core/shapes.h"
+#include "cald/core/topology.h"
+#include "cald/param/area_ratio.h"
 #include "cald/param/metrics.h"
 
 namespace cald {
@@ -51,6 +53,26 @@ TEST(MetricsTest, FlippedTrianglesAreCounted) {
     mirrored.col(0) *= -1.0;  // a reflection turns every triangle over
     EXPECT_EQ(distortion_metrics(m, mirrored).flipped_triangles,
               static_cast<std::size_t>(m.num_faces()));
+}
+
+TEST(AreaRatioTest, ConstantExpansionsGiveTheirClosedFormCf) {
+    // Y_00 = 1 / sqrt(4 pi): coefficient c sqrt(4 pi) is the constant c.
+    const EqualAreaGrid grid(6, 40);
+    Eigen::VectorXd coefficients = Eigen::VectorXd::Zero(49);
+    coefficients(0) = 0.5 * std::sqrt(4.0 * std::numbers::pi);
+    EXPECT_NEAR(grid.average_distortion(coefficients), 2.0, 1e-12);                // F = 0.5
+    EXPECT_NEAR(grid.average_log_distortion(coefficients), std::exp(0.5), 1e-12);  // log F = 0.5
+    // A fit that dips below zero reads as 1e-6 there: the literal C_F explodes.
+    coefficients(0) = 0.0;
+    coefficients(2) = 1.0;  // Y_10, negative on the southern half
+    EXPECT_GT(grid.average_distortion(coefficients), 1e5);
+    EXPECT_THROW((void)grid.average_distortion(Eigen::VectorXd::Zero(4)), InvalidArgumentError);
+}
+
+TEST(AreaRatioTest, AreaPreservingMapHasUnitRatioEverywhere) {
+    const TriMesh m = icosphere(3);
+    const Eigen::VectorXd ratio = area_scaling_ratio(m, Topology(m), m.V);
+    EXPECT_NEAR((ratio.array() - 1.0).abs().maxCoeff(), 0.0, 0.05);
 }
 
 TEST(MetricsTest, MismatchedSizesAreRefused) {

@@ -63,6 +63,15 @@ double EqualAreaGrid::average_distortion(const Eigen::VectorXd& coefficients) co
     return sum / static_cast<double>(f.size());
 }
 
+double EqualAreaGrid::average_log_distortion(const Eigen::VectorXd& log_coefficients) const {
+    if (log_coefficients.size() != basis_.cols()) {
+        throw InvalidArgumentError("EqualAreaGrid: " + std::to_string(log_coefficients.size()) +
+                                   " coefficients for a basis of " + std::to_string(basis_.cols()));
+    }
+    // max(F, 1/F) = exp(|log F|).
+    return (basis_ * log_coefficients).array().abs().exp().mean();
+}
+
 double average_expansion_distortion(const Eigen::VectorXd& coefficients, int grid) {
     const int degree = static_cast<int>(std::lround(std::sqrt(coefficients.size()))) - 1;
     return EqualAreaGrid(degree, grid).average_distortion(coefficients);

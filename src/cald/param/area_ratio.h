@@ -31,6 +31,8 @@ class EqualAreaGrid {
     /// \throw InvalidArgumentError if n < 1 or degree outside [0, 200]
     EqualAreaGrid(int degree, int n);
     [[nodiscard]] double average_distortion(const Eigen::VectorXd& coefficients) const;
+    /// The same mean for F = exp(expansion), given the expansion of log F.
+    [[nodiscard]] double average_log_distortion(const Eigen::VectorXd& log_coefficients) const;
 
   private:
     Eigen::MatrixXd basis_;

@@ -99,6 +99,10 @@ CaldResult map_mesh(const GenusZeroMesh& mesh, const CaldOptions& options) {
     const EqualAreaGrid cf_grid(options.global.degree, options.cf_grid);
     const auto average_distortion = [&](const Vertices& p) {
         const Eigen::VectorXd ratio = area_scaling_ratio(object, mesh.topology(), p);
+        if (options.cf_log_fit) {
+            return cf_grid.average_log_distortion(
+                area_ratio_expansion(p, ratio.array().log().matrix(), options.global.degree));
+        }
         return cf_grid.average_distortion(area_ratio_expansion(p, ratio, options.global.degree));
     };
     double best_cf = average_distortion(points);

@@ -43,6 +43,12 @@ struct CaldOptions {
     /// only adds iterations (same Ca and Cs to 3 digits, 1.2-3.6x fewer iterations on the
     /// shared anatomical meshes). 0 gives the paper's literal test.
     double cf_tolerance = 1e-3;
+    /// The stop test expands log F instead of F (eq. 16 expands F), so the expansion stays
+    /// positive: on maps that squeeze regions to almost nothing the least-squares fit of F dips
+    /// below zero, and C_F then counts those grid points (in steps of 1e6 / grid^2) instead of
+    /// measuring the distortion, and stops the run while Ca is still falling. The global step
+    /// still expands F, as Algorithm 3 says. false: eq. 16 literally.
+    bool cf_log_fit = true;
     int cf_grid = 40;          ///< C_F is averaged over a cf_grid by cf_grid equal-area grid
     int untangle_passes = 50;  ///< sweeps around folded triangles left at the end
     /// Shorten (halve up to three times) or skip a global step that folds more triangles than
