@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numbers>
 
@@ -43,9 +44,17 @@ std::vector<int> folded_vertices(const TriMesh& mesh, const Vertices& sphere) {
     return out;
 }
 
-}  // namespace
-
-namespace {
+/// Local sweeps over the vertices of folded triangles until none is left, at most `passes`
+/// times (the guarded local moves never add a fold, so this only removes them).
+void sweep_folds(const LocalSmoother& local, const TriMesh& mesh, Vertices& points, int passes,
+                 const std::function<void(int)>& after_pass = {}) {
+    for (int pass = 0; pass < passes; ++pass) {
+        const std::vector<int> around = folded_vertices(mesh, points);
+        if (around.empty()) break;
+        local.sweep(points, around);
+        if (after_pass) after_pass(pass + 1);
+    }
+}
 
 CaldResult map_mesh(const GenusZeroMesh& mesh, const CaldOptions& options);
 
@@ -73,11 +82,8 @@ CaldResult cald_map(const GenusZeroMesh& input, const CaldOptions& options) {
     result.points = result.refined_points.topRows(input.mesh().num_vertices());
     // The input's own triangles on the sphere: untangle any that the restriction folds.
     const LocalSmoother local(input);
-    for (int pass = 0; !options.init_only && pass < options.untangle_passes; ++pass) {
-        const std::vector<int> around = folded_vertices(input.mesh(), result.points);
-        if (around.empty()) break;
-        local.sweep(result.points, around);
-    }
+    if (!options.init_only)
+        sweep_folds(local, input.mesh(), result.points, options.untangle_passes);
     result.final_input_metrics = distortion_metrics(input.mesh(), result.points);
     return result;
 }
@@ -116,13 +122,7 @@ CaldResult map_mesh(const GenusZeroMesh& mesh, const CaldOptions& options) {
     const GlobalSmoother global(options.global);
     // Folds left by Algorithm 1 are swept away first: the guarded steps never add folds, so
     // folds present at the start would otherwise only be removed at the end.
-    if (!options.init_only) {
-        for (int pass = 0; pass < options.untangle_passes; ++pass) {
-            const std::vector<int> around = folded_vertices(object, points);
-            if (around.empty()) break;
-            local.sweep(points, around);
-        }
-    }
+    if (!options.init_only) sweep_folds(local, object, points, options.untangle_passes);
     Vertices best = points;
     std::size_t best_folds = count_folded(object, points);
     double best_kept_cf = best_cf;
@@ -156,13 +156,7 @@ CaldResult map_mesh(const GenusZeroMesh& mesh, const CaldOptions& options) {
                 result.guard_rejections += local.sweep(points).guard_rejections;
             }
         }
-        if (!options.global_fold_guard) {
-            for (int pass = 0; pass < options.untangle_passes; ++pass) {
-                const std::vector<int> around = folded_vertices(object, points);
-                if (around.empty()) break;
-                local.sweep(points, around);
-            }
-        }
+        if (!options.global_fold_guard) sweep_folds(local, object, points, options.untangle_passes);
         const double cf = average_distortion(points);
         const DistortionMetrics m = distortion_metrics(object, points);
         result.history.push_back(
@@ -191,12 +185,10 @@ CaldResult map_mesh(const GenusZeroMesh& mesh, const CaldOptions& options) {
     // Bijectivity: sweep around any folded triangle until none is left (local moves never
     // create folds, so this only removes them).
     start = std::chrono::steady_clock::now();
-    std::size_t flips_before = distortion_metrics(object, best).flipped_triangles;
-    for (int pass = 0; !options.init_only && pass < options.untangle_passes; ++pass) {
-        const std::vector<int> around = folded_vertices(object, best);
-        if (around.empty()) break;
-        local.sweep(best, around);
-        report("untangle", pass + 1, best_cf);
+    const std::size_t flips_before = count_folded(object, best);
+    if (!options.init_only) {
+        sweep_folds(local, object, best, options.untangle_passes,
+                    [&](int pass) { report("untangle", pass, best_cf); });
     }
     if (!options.init_only && count_folded(object, best) > 0) {
         // Folds the local moves could not undo: re-embed the regions around them (Tutte, in a
