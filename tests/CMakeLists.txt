@@ -24,7 +24,12 @@ cald_test(test_core
     core/test_sphere.cpp
     core/test_topology.cpp)
 
-cald_test(test_sh sh/test_basis.cpp)
+cald_test(test_sh
+    sh/test_basis.cpp
+    sh/test_normalize.cpp
+    sh/test_rotation.cpp
+    sh/test_spharm.cpp
+    sh/test_spharm_real.cpp)
 
 cald_test(test_param
     param/test_cald.cpp
@@ -41,6 +46,7 @@ cald_test(test_io
     io/test_ply.cpp
     io/test_real_files.cpp
     io/test_roundtrip.cpp
+    io/test_spharm_io.cpp
     io/test_stl.cpp
     io/test_vtk.cpp)
 

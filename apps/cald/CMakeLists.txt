@@ -1,8 +1,14 @@
 add_executable(cald_app
     main.cpp
     check_command.cpp
+    distance_command.cpp
     json_report.cpp
-    map_command.cpp)
+    map_command.cpp
+    map_runner.cpp
+    model_builder.cpp
+    reconstruct_command.cpp
+    shape_command.cpp
+    spharm_command.cpp)
 set_target_properties(cald_app PROPERTIES OUTPUT_NAME cald)
 target_link_libraries(cald_app PRIVATE cald::cald CLI11::CLI11 nlohmann_json::nlohmann_json
     fmt::fmt cald_warnings)

@@ -22,5 +22,9 @@ using Action = std::function<int()>;
 
 void add_check_command(CLI::App& app, Action& action);
 void add_map_command(CLI::App& app, Action& action);
+void add_spharm_command(CLI::App& app, Action& action);
+void add_shape_command(CLI::App& app, Action& action);
+void add_reconstruct_command(CLI::App& app, Action& action);
+void add_distance_command(CLI::App& app, Action& action);
 
 }  // namespace cald::app

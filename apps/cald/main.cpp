@@ -18,6 +18,10 @@ int main(int argc, char** argv) {
     Action action;
     add_check_command(app, action);
     add_map_command(app, action);
+    add_spharm_command(app, action);
+    add_reconstruct_command(app, action);
+    add_distance_command(app, action);
+    add_shape_command(app, action);
 
     try {
         app.parse(argc, argv);

@@ -3,41 +3,24 @@
 #include <fmt/format.h>
 
 #include <chrono>
-#include <fstream>
 #include <iostream>
 
-#include "cald/core/errors.h"
-#include "cald/core/genus_zero_mesh.h"
 #include "cald/core/sphere.h"
 #include "cald/io/files.h"
 #include "cald/io/mesh_io.h"
-#include "cald/param/cald.h"
 #include "commands.h"
 #include "json_report.h"
+#include "map_runner.h"
 
 namespace cald::app {
 namespace {
 
 struct MapOptions {
-    std::string mesh;
-    std::string output;
+    MapRequest request;
     std::string report;
     std::string coordinates;
     std::string object_output;
-    std::string method = "cald";
-    bool quiet = false;
-    CaldOptions cald;
 };
-
-nlohmann::ordered_json to_json(const DistortionMetrics& m) {
-    return {{"area_distortion", m.area_distortion},
-            {"area_distortion_object_weighted", m.area_distortion_object_weighted},
-            {"length_distortion", m.length_distortion},
-            {"worst_length_distortion", m.worst_length_distortion},
-            {"flipped_triangles", m.flipped_triangles},
-            {"mean_abs_log_area_ratio", m.mean_abs_log_area_ratio},
-            {"angle_distortion_deg", m.angle_distortion_deg}};
-}
 
 std::string coordinates_csv(const Vertices& points) {
     std::string out = "vertex,theta,phi\n";
@@ -48,125 +31,38 @@ std::string coordinates_csv(const Vertices& points) {
     return out;
 }
 
-int run_map(MapOptions& options) {
+int run_map_command(MapOptions& options) {
     const auto start = std::chrono::steady_clock::now();
     const auto elapsed = [&] {
         return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     };
-    // Fail on the output name before any work.
-    (void)format_from_path(options.output);
-    const LoadedMesh loaded = read_mesh(options.mesh);
-    const double seconds_read = elapsed();
-    const GenusZeroMesh mesh(loaded.mesh);  // throws InvalidMeshError: exit 3 before any work
+    MapRequest& request = options.request;
+    // Fail on the output names before any work.
+    (void)format_from_path(request.output);
+    if (!options.object_output.empty()) (void)format_from_path(options.object_output);
+    const MapRun run = run_map(request);
 
-    if (!options.quiet) {
-        options.cald.progress = [&](const CaldProgress& p) {
-            if (elapsed() < 1.0) return;
-            std::cerr << fmt::format("\rcald map: {} {:>3}  C_F {:.4f}  {:.1f} s   ", p.stage,
-                                     p.iteration, p.average_distortion, elapsed())
-                      << std::flush;
-        };
-    }
-    const CaldResult result = cald_map(mesh, options.cald);
-    if (!options.quiet && elapsed() >= 1.0) std::cerr << "\n";
-
-    // With --max-edge the refined mesh is the result (the input's vertices first); a refinement
-    // made only because the input was coarse is restricted back to the input's vertices.
-    const bool refined_output =
-        options.cald.max_edge > 0.0 && result.refined_object.num_faces() > 0;
-    TriMesh sphere;
-    if (refined_output) {
-        sphere.V = result.refined_points;
-        sphere.F = result.refined_object.F;
-        if (mesh.reoriented()) sphere.F.col(1).swap(sphere.F.col(2));
-    } else {
-        sphere.V = result.points;
-        sphere.F = mesh.input_faces();
-    }
-    if (!options.object_output.empty()) {
-        TriMesh object = refined_output ? result.refined_object : mesh.mesh();
-        object.F = sphere.F;
-        write_mesh(options.object_output, object);
-    }
-    write_mesh(options.output, sphere);
+    if (!options.object_output.empty()) write_mesh(options.object_output, run.object);
+    write_mesh(request.output, run.sphere);
     if (!options.coordinates.empty()) {
-        write_file_atomically(options.coordinates, coordinates_csv(sphere.V));
+        write_file_atomically(options.coordinates, coordinates_csv(run.sphere.V));
+    }
+    if (!options.report.empty()) {
+        write_file_atomically(options.report, dump(map_report(request, run, elapsed())));
     }
 
-    nlohmann::ordered_json j;
-    j["method"] = options.method;
-    j["input"] = options.mesh;
-    j["output"] = options.output;
-    j["vertices"] = mesh.mesh().num_vertices();
-    j["faces"] = mesh.mesh().num_faces();
-    j["reoriented"] = mesh.reoriented();
-    j["seconds"] = {{"read", seconds_read},
-                    {"initial", result.seconds_initial},
-                    {"smoothing", result.seconds_smoothing},
-                    {"untangle", result.seconds_untangle},
-                    {"total", elapsed()}};
-    j["iterations"] = result.iterations;
-    j["converged"] = result.converged;
-    j["best_iteration"] = result.best_iteration;
-    j["initial_map"] = {
-        {"chosen", result.initial.chosen},
-        {"chosen_name", std::array{"latitude_longitude", "rotated_x",
-                                   "rotated_y"}[static_cast<std::size_t>(result.initial.chosen)]},
-        {"area_distortion", result.initial.area_distortion},
-        {"north_pole", result.initial.north_pole},
-        {"south_pole", result.initial.south_pole},
-        {"date_line_vertices", result.initial.date_line_vertices}};
-    j["initial"] = to_json(result.initial_metrics);
-    j["final"] = to_json(result.final_metrics);
-    j["refined_vertices"] = result.refined_object.num_vertices() > 0
-                                ? result.refined_object.num_vertices()
-                                : mesh.mesh().num_vertices();
-    j["final_input"] = to_json(result.final_input_metrics);
-    j["guards"] = {{"local_moves_refused", result.guard_rejections},
-                   {"global_steps_shortened", result.global_steps_shortened},
-                   {"global_steps_skipped", result.global_steps_skipped},
-                   {"flips_untangled", result.untangled_flips},
-                   {"regions_reembedded", result.untangle_regions}};
-    nlohmann::ordered_json history = nlohmann::ordered_json::array();
-    for (const CaldIteration& it : result.history) {
-        history.push_back({{"iteration", it.iteration},
-                           {"average_distortion", it.average_distortion},
-                           {"area_distortion", it.area_distortion},
-                           {"length_distortion", it.length_distortion},
-                           {"flipped_triangles", it.flipped_triangles}});
-    }
-    j["history"] = history;
-    const auto& o = options.cald;
-    j["options"] = {{"global_smoothing", o.global_smoothing},
-                    {"local_smoothing", o.local_smoothing},
-                    {"init_only", o.init_only},
-                    {"local_steps", o.local_steps},
-                    {"max_iterations", o.max_iterations},
-                    {"patience", o.patience},
-                    {"cf_tolerance", o.cf_tolerance},
-                    {"cf_log_fit", o.cf_log_fit},
-                    {"degree", o.global.degree},
-                    {"clamp", o.global.clamp},
-                    {"grid", o.global.grid},
-                    {"cf_grid", o.cf_grid},
-                    {"global_fold_guard", o.global_fold_guard},
-                    {"max_edge", o.max_edge},
-                    {"min_vertices", o.min_vertices}};
-    if (!options.report.empty()) write_file_atomically(options.report, dump(j));
-
-    const DistortionMetrics& a = result.initial_metrics;
-    // What the user gets: the metrics of the map as written.
-    const DistortionMetrics& b = refined_output ? result.final_metrics : result.final_input_metrics;
+    const DistortionMetrics& a = run.result.initial_metrics;
+    const DistortionMetrics& b = run.written_metrics;
     std::cout << fmt::format(
         "{}: {} vertices, {} faces, {} iterations{}\n"
         "  initial  Ca {:.4f}  Ca_obj {:.4f}  Cs {:.4f}  Cws {:.3f}  flips {}\n"
         "  final    Ca {:.4f}  Ca_obj {:.4f}  Cs {:.4f}  Cws {:.3f}  flips {}\n"
         "  wrote {} in {:.2f} s\n",
-        options.mesh, mesh.mesh().num_vertices(), mesh.mesh().num_faces(), result.iterations,
-        result.converged ? " (converged)" : "", a.area_distortion,
+        request.mesh, run.input_vertices, run.input_faces, run.result.iterations,
+        run.result.converged ? " (converged)" : "", a.area_distortion,
         a.area_distortion_object_weighted, a.length_distortion, a.worst_length_distortion,
         a.flipped_triangles, b.area_distortion, b.area_distortion_object_weighted,
-        b.length_distortion, b.worst_length_distortion, b.flipped_triangles, options.output,
+        b.length_distortion, b.worst_length_distortion, b.flipped_triangles, request.output,
         elapsed());
     return exit_ok;
 }
@@ -175,11 +71,12 @@ int run_map(MapOptions& options) {
 
 void add_map_command(CLI::App& app, Action& action) {
     auto options = std::make_shared<MapOptions>();
-    CaldOptions& c = options->cald;
+    CaldOptions& c = options->request.cald;
     CLI::App* cmd = app.add_subcommand(
         "map", "Map a closed genus-zero mesh onto the unit sphere (CALD, Shen & Makedon 2006)");
-    cmd->add_option("mesh", options->mesh, "Input mesh (any format cald reads)")->required();
-    cmd->add_option("-o,--output", options->output,
+    cmd->add_option("mesh", options->request.mesh, "Input mesh (any format cald reads)")
+        ->required();
+    cmd->add_option("-o,--output", options->request.output,
                     "Sphere mesh to write: the input's vertex order and faces, on the unit sphere")
         ->required();
     cmd->add_option("--report", options->report, "Write the JSON quality report here");
@@ -191,7 +88,7 @@ void add_map_command(CLI::App& app, Action& action) {
         ->check(CLI::PositiveNumber);
     cmd->add_option("--object-out", options->object_output,
                     "Write the object mesh that matches the sphere (refined with --max-edge)");
-    cmd->add_option("--method", options->method, "Mapping method")
+    cmd->add_option("--method", options->request.method, "Mapping method")
         ->check(CLI::IsMember({"cald"}))
         ->capture_default_str();
     cmd->add_flag(
@@ -238,8 +135,8 @@ void add_map_command(CLI::App& app, Action& action) {
         "--no-fold-guard", [&c](std::int64_t) { c.global_fold_guard = false; },
         "Take every global step even if it folds triangles (as the paper does); "
         "folds are swept after the local steps");
-    cmd->add_flag("-q,--quiet", options->quiet, "No progress line on stderr");
-    cmd->callback([options, &action] { action = [options] { return run_map(*options); }; });
+    cmd->add_flag("-q,--quiet", options->request.quiet, "No progress line on stderr");
+    cmd->callback([options, &action] { action = [options] { return run_map_command(*options); }; });
 }
 
 }  // namespace cald::app

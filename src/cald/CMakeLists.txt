@@ -1,5 +1,5 @@
 # The library, one target per module so the dependency direction stays visible:
-#   core <- io
+#   core <- sh <- io (coefficient files)
 #   core <- sh <- param <- remesh (later)
 # core and sh depend on Eigen only, param adds CHOLMOD, io adds zlib and libgiftiio; nothing
 # here prints or exits.
@@ -21,6 +21,7 @@ target_link_libraries(cald_core PUBLIC Eigen3::Eigen PRIVATE cald_warnings)
 
 add_library(cald_io
     io/mesh_io.cpp
+    io/spharm_io.cpp
     io/detail/file_bytes.cpp
     io/detail/mesh_builder.cpp
     io/detail/parse.cpp
@@ -33,11 +34,17 @@ add_library(cald_io
     io/formats/stl.cpp
     io/formats/vtk.cpp)
 add_library(cald::io ALIAS cald_io)
-target_link_libraries(cald_io PUBLIC cald_core PRIVATE ZLIB::ZLIB GIFTI::GIFTI cald_warnings)
+target_link_libraries(cald_io PUBLIC cald_core cald_sh
+    PRIVATE ZLIB::ZLIB GIFTI::GIFTI nlohmann_json::nlohmann_json cald_warnings)
 
 add_library(cald_sh
     sh/basis.cpp
-    sh/fit.cpp)
+    sh/distance.cpp
+    sh/fit.cpp
+    sh/normalize.cpp
+    sh/quadrature.cpp
+    sh/rotation.cpp
+    sh/spharm.cpp)
 add_library(cald::sh ALIAS cald_sh)
 target_link_libraries(cald_sh PUBLIC cald_core PRIVATE cald_warnings)
 

@@ -106,7 +106,8 @@ TEST(CliTest, BadUsageExitsOne) {
 }
 
 TEST(CliTest, EverySubcommandHasHelp) {
-    for (const std::string sub : {"", "check ", "map "}) {
+    for (const std::string sub :
+         {"", "check ", "map ", "spharm ", "shape ", "reconstruct ", "distance "}) {
         const Outcome r = cald(sub + "--help");
         EXPECT_EQ(r.code, 0) << sub;
         EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub << r.out;
@@ -186,6 +187,133 @@ TEST(CliTest, MapAblationsRun) {
                    quote((dir / "s.off").string()))
                   .code,
               1);
+}
+
+// An elongated, asymmetric closed surface built in code: what `cald shape` is for.
+TriMesh bumpy_ellipsoid() {
+    TriMesh m = ellipsoid({1.8, 1.2, 1.0}, 3);
+    for (Eigen::Index v = 0; v < m.V.rows(); ++v) {
+        const Eigen::Vector3d p = m.V.row(v).transpose();
+        m.V(v, 2) += 0.3 * p.x() * p.x() / 3.24;
+        m.V(v, 1) += 0.1 * p.x() * p.z();
+    }
+    return m;
+}
+
+TEST(CliTest, ShapeWritesANormalisedModelAndTheMap) {
+    const test::TempDir dir;
+    write_mesh(dir / "b.off", bumpy_ellipsoid());
+    const Outcome r = cald(
+        "shape " + quote((dir / "b.off").string()) + " -o " + quote((dir / "m.json").string()) +
+        " --degree 8 --sphere-out " + quote((dir / "s.off").string()) + " --csv " +
+        quote((dir / "m.csv").string()) + " --report " + quote((dir / "r.json").string()));
+    ASSERT_EQ(r.code, 0) << r.out << r.err;
+    const auto m = nlohmann::json::parse(slurp(dir / "m.json"));
+    EXPECT_EQ(m.at("format"), "cald-spharm");
+    EXPECT_EQ(m.at("version"), 1);
+    EXPECT_EQ(m.at("degree"), 8);
+    EXPECT_EQ(m.at("coefficients").size(), 81u);
+    EXPECT_EQ(m.at("basis").at("condon_shortley_phase"), false);
+    EXPECT_EQ(m.at("normalization").at("method"), "foe");
+    EXPECT_EQ(m.at("map").at("method"), "cald");
+    EXPECT_EQ(m.at("map").at("final").at("flipped_triangles"), 0);
+    EXPECT_EQ(m.at("fit").at("errors").size(), 9u);
+    EXPECT_EQ(read_mesh(dir / "s.off").mesh.num_vertices(), 642);
+    const std::string csv = slurp(dir / "m.csv");
+    EXPECT_EQ(csv.rfind("l,m,x,y,z\n0,0,", 0), 0u) << csv.substr(0, 40);
+    const auto report = nlohmann::json::parse(slurp(dir / "r.json"));
+    const auto& errors = report.at("errors");
+    EXPECT_LT(errors.back().at("mean_relative").get<double>(),
+              errors.front().at("mean_relative").get<double>());
+    EXPECT_NE(r.out.find("degree 8 model of 642 vertices"), std::string::npos) << r.out;
+}
+
+TEST(CliTest, SpharmReconstructAndDistanceWorkTogether) {
+    const test::TempDir dir;
+    const auto p = [&](const char* name) { return quote((dir / name).string()); };
+    write_mesh(dir / "b.off", bumpy_ellipsoid());
+    ASSERT_EQ(
+        cald("map -q " + p("b.off") + " -o " + p("s.off") + " --report " + p("map.json")).code, 0);
+    const Outcome fit = cald("spharm " + p("b.off") + " " + p("s.off") + " -o " + p("a.json") +
+                             " --degree 10 --map-report " + p("map.json"));
+    ASSERT_EQ(fit.code, 0) << fit.out << fit.err;
+    EXPECT_EQ(nlohmann::json::parse(slurp(dir / "a.json")).at("map").at("method"), "cald");
+    // The same model again, but of the object moved and scaled: FOE removes that.
+    TriMesh moved = bumpy_ellipsoid();
+    moved.V = (moved.V * 2.0).rowwise() + Eigen::RowVector3d(5.0, -3.0, 1.0);
+    write_mesh(dir / "moved.off", moved);
+    ASSERT_EQ(cald("spharm -q " + p("moved.off") + " " + p("s.off") + " -o " + p("b.json") +
+                   " --degree 10")
+                  .code,
+              0);
+    const Outcome d = cald("distance --json " + p("a.json") + " " + p("b.json"));
+    ASSERT_EQ(d.code, 0) << d.err;
+    const auto j = nlohmann::json::parse(d.out);
+    EXPECT_LT(j.at("rms").get<double>(), 1e-9);
+    EXPECT_NEAR(j.at("rms").get<double>() * j.at("rms").get<double>(), j.at("msd").get<double>(),
+                1e-15);
+    // Unnormalised, the models are a translation apart and the distance says so.
+    ASSERT_EQ(cald("spharm -q " + p("b.off") + " " + p("s.off") + " -o " + p("ua.json") +
+                   " --degree 10 --normalize none")
+                  .code,
+              0);
+    ASSERT_EQ(cald("spharm -q " + p("moved.off") + " " + p("s.off") + " -o " + p("ub.json") +
+                   " --degree 10 --normalize none")
+                  .code,
+              0);
+    const auto u =
+        nlohmann::json::parse(cald("distance --json " + p("ua.json") + " " + p("ub.json")).out);
+    EXPECT_GT(u.at("rms").get<double>(), 1.0);
+    const Outcome mixed = cald("distance " + p("a.json") + " " + p("ub.json"));
+    EXPECT_EQ(mixed.code, 0);
+    EXPECT_NE(mixed.err.find("not normalised the same way"), std::string::npos) << mixed.err;
+
+    const Outcome rec =
+        cald("reconstruct " + p("a.json") + " -o " + p("rec.ply") + " --level 3 --degree 6");
+    ASSERT_EQ(rec.code, 0) << rec.err;
+    const TriMesh mesh = read_mesh(dir / "rec.ply").mesh;
+    EXPECT_EQ(mesh.num_vertices(), 642);
+    EXPECT_EQ(mesh.F, icosphere(3).F);
+}
+
+TEST(CliTest, SpharmRefusesMismatchedOrBadInputsAndWritesNothing) {
+    const test::TempDir dir;
+    const auto p = [&](const char* name) { return quote((dir / name).string()); };
+    write_mesh(dir / "b.off", bumpy_ellipsoid());
+    write_mesh(dir / "small.off", icosphere(2));
+    // A sphere with another vertex count.
+    Outcome r = cald("spharm " + p("b.off") + " " + p("small.off") + " -o " + p("m.json"));
+    EXPECT_EQ(r.code, 1) << r.err;
+    EXPECT_NE(r.err.find("162 vertices"), std::string::npos) << r.err;
+    // A "sphere" that is the object itself.
+    r = cald("spharm " + p("b.off") + " " + p("b.off") + " -o " + p("m.json"));
+    EXPECT_EQ(r.code, 1) << r.err;
+    EXPECT_NE(r.err.find("sphere vertex"), std::string::npos) << r.err;
+    // A degree too high for the vertices.
+    r = cald("spharm " + p("small.off") + " " + p("small.off") + " -o " + p("m.json") +
+             " --degree 20");
+    EXPECT_EQ(r.code, 1) << r.err;
+    EXPECT_NE(r.err.find("441 coefficients"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "m.json"));
+    // A missing output folder fails before any work.
+    r = cald("spharm " + p("small.off") + " " + p("small.off") + " -o " + p("no/m.json"));
+    EXPECT_EQ(r.code, 2) << r.err;
+}
+
+TEST(CliTest, ReconstructAndDistanceRefuseBadModelFiles) {
+    const test::TempDir dir;
+    const auto p = [&](const char* name) { return quote((dir / name).string()); };
+    std::ofstream(dir / "junk.json") << "{\"format\": \"cald-spharm\", \"version\": 1, ";
+    std::ofstream(dir / "rows.json")
+        << R"({"format": "cald-spharm", "version": 1, "degree": 1, "normalization": null,
+              "coefficients": [[0,0,0],[1,0,0],[0,1,0]]})";
+    Outcome r = cald("reconstruct " + p("junk.json") + " -o " + p("out.off"));
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find("not valid JSON"), std::string::npos) << r.err;
+    r = cald("distance " + p("rows.json") + " " + p("rows.json"));
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find("needs 4 coefficient rows, found 3"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "out.off"));
 }
 
 // The verdict on the whole shared corpus, as the foundation issue asks of `cald check`.

@@ -171,4 +171,10 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view b
     io_detail::write_file_atomically(path, bytes);
 }
 
+std::string read_file_bytes(const std::filesystem::path& path) {
+    std::string bytes = io_detail::read_file(path);
+    if (io_detail::is_gzip(bytes)) bytes = io_detail::gunzip(bytes, path.string());
+    return bytes;
+}
+
 }  // namespace cald

@@ -5,8 +5,19 @@
 // Shen & Makedon 2006, Section 3), with fully normalised associated Legendre functions computed
 // by the standard three-term recurrences, stable to high degree. No Condon-Shortley phase:
 //   Y_l0 = Pbar_l0(cos theta),  Y_lm = sqrt2 Pbar_lm cos(m phi),  Y_l,-m = sqrt2 Pbar_lm sin(m phi)
-// where Pbar_lm = sqrt((2l + 1) / (4 pi) (l - m)! / (l + m)!) P_lm. Coefficient (l, m) is stored
-// at index l^2 + l + m.
+// where Pbar_lm = sqrt((2l + 1) / (4 pi) (l - m)! / (l + m)!) P_lm, m > 0: the cosine is at +m,
+// the sine at -m. Coefficient (l, m) is stored at index l^2 + l + m. theta is the colatitude
+// from +z, phi = atan2(y, x).
+//
+// The convention is the one of the cald coefficient file ("basis" field, cald/io/spharm_io.h).
+// To the usual complex harmonics with the Condon-Shortley phase, Y_l^m = (-1)^m Pbar_lm e^{i m phi}
+// and Y_l^-m = (-1)^m conj(Y_l^m), real coefficients a_lm convert as (m > 0)
+//     b_l^0 = a_l0,   b_l^m = (-1)^m (a_lm - i a_l,-m) / sqrt2,   b_l^-m = (a_lm + i a_l,-m) /
+//     sqrt2,
+// so that sum_m a_lm Y_lm = sum_m b_l^m Y_l^m. Y_1,-1, Y_1,0, Y_1,1 are sqrt(3 / 4 pi) (y, z, x).
+//
+// Accuracy: the recurrences are the ones that stay stable for the fully normalised functions;
+// tests check orthonormality under exact quadrature to 1e-10 up to degree 50 and 1e-9 at 100.
 
 #include <Eigen/Core>
 

@@ -1,10 +1,12 @@
 #pragma once
 // Least-squares spherical-harmonic expansion of values sampled on the sphere.
 //
-// Based on: Shen & Makedon 2006, Section 3 (SPHARM expansion by least squares, as in
+// Based on: Shen & Makedon 2006, Section 3.1, eq. 17 (SPHARM expansion by least squares, as in
 // Brechbuehler et al. 1995) and Algorithm 3, line 4 (expansion of the area scaling ratio).
 
 #include <Eigen/Core>
+
+#include "cald/core/trimesh.h"
 
 namespace cald {
 
@@ -15,5 +17,27 @@ namespace cald {
 /// \throw NumericalError if the system is singular (too few or clustered points for the degree)
 [[nodiscard]] Eigen::MatrixXd sh_fit(const Eigen::MatrixXd& basis, const Eigen::MatrixXd& values,
                                      double regularization = 0.0);
+
+/// The result of sh_least_squares.
+struct ShLeastSquares {
+    Eigen::MatrixXd coefficients;  ///< (degree + 1)^2 by #columns of values
+    /// Estimate of the 2-norm condition number of the weighted basis (the square root of the
+    /// ratio of the largest to the smallest pivot of the Cholesky factorization of the normal
+    /// matrix): a lower bound of the true condition number, within a small factor in practice.
+    double condition = 0.0;
+};
+
+/// Weighted least squares min sum_i w_i |sum_k Y_k(p_i) c_k - values_i|^2 over the points p_i
+/// (unit vectors, one per row). The basis is never stored whole: the normal equations are
+/// accumulated over blocks of points, so memory is O(#basis^2) whatever the number of points, and
+/// solved with a Cholesky factorization whose pivots give the condition estimate.
+/// \param weights empty for unit weights, else one positive finite weight per point
+/// \throw InvalidArgumentError if sizes differ, a weight is not positive, or there are fewer
+///        points than coefficients ("degree 20 needs at least 441 points, got 300")
+/// \throw NumericalError if the condition estimate exceeds max_condition (clustered points)
+[[nodiscard]] ShLeastSquares sh_least_squares(const Vertices& points, const Eigen::MatrixXd& values,
+                                              int degree,
+                                              const Eigen::VectorXd& weights = Eigen::VectorXd(),
+                                              double max_condition = 1e8);
 
 }  // namespace cald

@@ -1,0 +1,132 @@
+#include "map_runner.h"
+
+#include <fmt/format.h>
+
+#include <array>
+#include <chrono>
+#include <iostream>
+
+#include "cald/io/mesh_io.h"
+
+namespace cald::app {
+
+nlohmann::ordered_json to_json(const DistortionMetrics& m) {
+    return {{"area_distortion", m.area_distortion},
+            {"area_distortion_object_weighted", m.area_distortion_object_weighted},
+            {"length_distortion", m.length_distortion},
+            {"worst_length_distortion", m.worst_length_distortion},
+            {"flipped_triangles", m.flipped_triangles},
+            {"mean_abs_log_area_ratio", m.mean_abs_log_area_ratio},
+            {"angle_distortion_deg", m.angle_distortion_deg}};
+}
+
+MapRun run_map(MapRequest& request) {
+    const auto start = std::chrono::steady_clock::now();
+    const auto elapsed = [&] {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
+    const LoadedMesh loaded = read_mesh(request.mesh);
+    MapRun run;
+    run.seconds_read = elapsed();
+    const GenusZeroMesh mesh(loaded.mesh);  // throws InvalidMeshError: exit 3 before any work
+    run.reoriented = mesh.reoriented();
+    run.input_vertices = mesh.mesh().num_vertices();
+    run.input_faces = mesh.mesh().num_faces();
+
+    if (!request.quiet) {
+        request.cald.progress = [&](const CaldProgress& p) {
+            if (elapsed() < 1.0) return;
+            std::cerr << fmt::format("\rcald: {} {:>3}  C_F {:.4f}  {:.1f} s   ", p.stage,
+                                     p.iteration, p.average_distortion, elapsed())
+                      << std::flush;
+        };
+    }
+    run.result = cald_map(mesh, request.cald);
+    request.cald.progress = nullptr;
+    if (!request.quiet && elapsed() >= 1.0) std::cerr << "\n";
+
+    // With --max-edge the refined mesh is the result (the input's vertices first); a refinement
+    // made only because the input was coarse is restricted back to the input's vertices.
+    const CaldResult& result = run.result;
+    run.refined_output = request.cald.max_edge > 0.0 && result.refined_object.num_faces() > 0;
+    if (run.refined_output) {
+        run.sphere.V = result.refined_points;
+        run.sphere.F = result.refined_object.F;
+        if (mesh.reoriented()) run.sphere.F.col(1).swap(run.sphere.F.col(2));
+        run.object = result.refined_object;
+    } else {
+        run.sphere.V = result.points;
+        run.sphere.F = mesh.input_faces();
+        run.object = mesh.mesh();
+    }
+    run.object.F = run.sphere.F;
+    run.written_metrics = run.refined_output ? result.final_metrics : result.final_input_metrics;
+    return run;
+}
+
+nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
+                                  double seconds_total) {
+    const CaldResult& result = run.result;
+    nlohmann::ordered_json j;
+    j["method"] = request.method;
+    j["input"] = request.mesh;
+    j["output"] = request.output;
+    j["vertices"] = run.input_vertices;
+    j["faces"] = run.input_faces;
+    j["reoriented"] = run.reoriented;
+    j["seconds"] = {{"read", run.seconds_read},
+                    {"initial", result.seconds_initial},
+                    {"smoothing", result.seconds_smoothing},
+                    {"untangle", result.seconds_untangle},
+                    {"total", seconds_total}};
+    j["iterations"] = result.iterations;
+    j["converged"] = result.converged;
+    j["best_iteration"] = result.best_iteration;
+    j["initial_map"] = {
+        {"chosen", result.initial.chosen},
+        {"chosen_name", std::array{"latitude_longitude", "rotated_x",
+                                   "rotated_y"}[static_cast<std::size_t>(result.initial.chosen)]},
+        {"area_distortion", result.initial.area_distortion},
+        {"north_pole", result.initial.north_pole},
+        {"south_pole", result.initial.south_pole},
+        {"date_line_vertices", result.initial.date_line_vertices}};
+    j["initial"] = to_json(result.initial_metrics);
+    j["final"] = to_json(result.final_metrics);
+    j["refined_vertices"] = result.refined_object.num_vertices() > 0
+                                ? result.refined_object.num_vertices()
+                                : run.input_vertices;
+    j["final_input"] = to_json(result.final_input_metrics);
+    j["guards"] = {{"local_moves_refused", result.guard_rejections},
+                   {"global_steps_shortened", result.global_steps_shortened},
+                   {"global_steps_skipped", result.global_steps_skipped},
+                   {"flips_untangled", result.untangled_flips},
+                   {"regions_reembedded", result.untangle_regions}};
+    nlohmann::ordered_json history = nlohmann::ordered_json::array();
+    for (const CaldIteration& it : result.history) {
+        history.push_back({{"iteration", it.iteration},
+                           {"average_distortion", it.average_distortion},
+                           {"area_distortion", it.area_distortion},
+                           {"length_distortion", it.length_distortion},
+                           {"flipped_triangles", it.flipped_triangles}});
+    }
+    j["history"] = history;
+    const auto& o = request.cald;
+    j["options"] = {{"global_smoothing", o.global_smoothing},
+                    {"local_smoothing", o.local_smoothing},
+                    {"init_only", o.init_only},
+                    {"local_steps", o.local_steps},
+                    {"max_iterations", o.max_iterations},
+                    {"patience", o.patience},
+                    {"cf_tolerance", o.cf_tolerance},
+                    {"cf_log_fit", o.cf_log_fit},
+                    {"degree", o.global.degree},
+                    {"clamp", o.global.clamp},
+                    {"grid", o.global.grid},
+                    {"cf_grid", o.cf_grid},
+                    {"global_fold_guard", o.global_fold_guard},
+                    {"max_edge", o.max_edge},
+                    {"min_vertices", o.min_vertices}};
+    return j;
+}
+
+}  // namespace cald::app

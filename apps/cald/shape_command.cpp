@@ -1,0 +1,61 @@
+// cald shape MESH -o MODEL.json: from a mesh file to a shape descriptor in one go: check, CALD
+// map (Shen & Makedon 2006, Section 2), SPHARM expansion (Section 3.1) and FOE normalisation.
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <iostream>
+
+#include "cald/io/mesh_io.h"
+#include "commands.h"
+#include "json_report.h"
+#include "map_runner.h"
+#include "model_builder.h"
+
+namespace cald::app {
+namespace {
+
+struct ShapeCommand {
+    MapRequest map;
+    ModelRequest model;
+};
+
+int run_shape(ShapeCommand& c) {
+    const auto start = std::chrono::steady_clock::now();
+    check_model_outputs(c.model);
+    if (!c.map.output.empty()) (void)format_from_path(c.map.output);
+    c.map.quiet = c.map.quiet || c.model.quiet;
+    const MapRun run = run_map(c.map);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (!c.map.output.empty()) write_mesh(c.map.output, run.sphere);
+    if (!c.model.quiet) {
+        const DistortionMetrics& m = run.written_metrics;
+        std::cout << fmt::format(
+            "{}: mapped in {:.2f} s, {} iterations: Ca {:.4f}  Cs {:.4f}  flips {}\n", c.map.mesh,
+            seconds, run.result.iterations, m.area_distortion, m.length_distortion,
+            m.flipped_triangles);
+    }
+    SpharmProvenance provenance;
+    provenance.mesh = c.map.mesh;
+    provenance.sphere = c.map.output;
+    provenance.map_report_json = map_report(c.map, run, seconds).dump();
+    return build_model(c.model, run.object, run.sphere.V, std::move(provenance), seconds);
+}
+
+}  // namespace
+
+void add_shape_command(CLI::App& app, Action& action) {
+    auto c = std::make_shared<ShapeCommand>();
+    CLI::App* cmd = app.add_subcommand(
+        "shape", "Mesh to shape descriptor: check, CALD map, SPHARM expansion, normalisation");
+    cmd->add_option("mesh", c->map.mesh, "Input mesh (any format cald reads)")->required();
+    cmd->add_option("--sphere-out", c->map.output, "Also write the spherical map here");
+    cmd->add_option("--max-edge", c->map.cald.max_edge,
+                    "Subdivide until no edge is longer than this (object scaled to area 4 pi)")
+        ->check(CLI::PositiveNumber);
+    add_model_options(*cmd, c->model);
+    cmd->callback([c, &action] { action = [c] { return run_shape(*c); }; });
+}
+
+}  // namespace cald::app
