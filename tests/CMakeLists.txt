@@ -35,6 +35,10 @@ cald_test(test_param
     param/test_cald.cpp
     param/test_metrics.cpp)
 
+cald_test(test_remesh
+    remesh/test_remesh.cpp
+    remesh/test_sphere_locator.cpp)
+
 cald_test(test_io
     io/test_byu.cpp
     io/test_freesurfer.cpp

@@ -4,9 +4,12 @@ add_executable(cald_app
     distance_command.cpp
     json_report.cpp
     map_command.cpp
+    map_inputs.cpp
     map_runner.cpp
     model_builder.cpp
+    morph_command.cpp
     reconstruct_command.cpp
+    remesh_command.cpp
     shape_command.cpp
     spharm_command.cpp)
 set_target_properties(cald_app PROPERTIES OUTPUT_NAME cald)

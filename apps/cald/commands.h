@@ -26,5 +26,7 @@ void add_spharm_command(CLI::App& app, Action& action);
 void add_shape_command(CLI::App& app, Action& action);
 void add_reconstruct_command(CLI::App& app, Action& action);
 void add_distance_command(CLI::App& app, Action& action);
+void add_remesh_command(CLI::App& app, Action& action);
+void add_morph_command(CLI::App& app, Action& action);
 
 }  // namespace cald::app

@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
     add_reconstruct_command(app, action);
     add_distance_command(app, action);
     add_shape_command(app, action);
+    add_remesh_command(app, action);
+    add_morph_command(app, action);
 
     try {
         app.parse(argc, argv);

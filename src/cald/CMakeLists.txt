@@ -1,6 +1,7 @@
 # The library, one target per module so the dependency direction stays visible:
 #   core <- sh <- io (coefficient files)
-#   core <- sh <- param <- remesh (later)
+#   core <- sh <- param
+#   core <- remesh
 # core and sh depend on Eigen only, param adds CHOLMOD, io adds zlib and libgiftiio; nothing
 # here prints or exits.
 
@@ -60,7 +61,13 @@ add_library(cald_param
 add_library(cald::param ALIAS cald_param)
 target_link_libraries(cald_param PUBLIC cald_core cald_sh PRIVATE CHOLMOD::CHOLMOD cald_warnings)
 
+add_library(cald_remesh
+    remesh/remesh.cpp
+    remesh/sphere_locator.cpp)
+add_library(cald::remesh ALIAS cald_remesh)
+target_link_libraries(cald_remesh PUBLIC cald_core PRIVATE cald_warnings)
+
 # Everything cald offers, for users of the library.
 add_library(cald INTERFACE)
 add_library(cald::cald ALIAS cald)
-target_link_libraries(cald INTERFACE cald_core cald_io cald_sh cald_param)
+target_link_libraries(cald INTERFACE cald_core cald_io cald_sh cald_param cald_remesh)

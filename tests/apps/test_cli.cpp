@@ -316,6 +316,58 @@ TEST(CliTest, ReconstructAndDistanceRefuseBadModelFiles) {
     EXPECT_FALSE(std::filesystem::exists(dir / "out.off"));
 }
 
+TEST(CliTest, RemeshWritesTheObjectOnAnIcosphereOrATemplate) {
+    const test::TempDir dir;
+    const auto p = [&](const char* name) { return quote((dir / name).string()); };
+    write_mesh(dir / "b.off", bumpy_ellipsoid());
+    ASSERT_EQ(cald("map -q " + p("b.off") + " -o " + p("s.off")).code, 0);
+    Outcome r = cald("remesh " + p("b.off") + " " + p("s.off") + " -o " + p("r.ply") +
+                     " --level 3 --report " + p("r.json"));
+    ASSERT_EQ(r.code, 0) << r.err;
+    const TriMesh remeshed = read_mesh(dir / "r.ply").mesh;
+    EXPECT_EQ(remeshed.num_vertices(), 642);
+    EXPECT_EQ(remeshed.F, icosphere(3).F);
+    EXPECT_EQ(nlohmann::json::parse(slurp(dir / "r.json")).at("vertices"), 642);
+    // A template of the user's: here the icosphere of level 2, written to a file.
+    write_mesh(dir / "t.off", icosphere(2));
+    r = cald("remesh -q " + p("b.off") + " " + p("s.off") + " -o " + p("t_out.off") +
+             " --template " + p("t.off"));
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(read_mesh(dir / "t_out.off").mesh.num_vertices(), 162);
+    // A template that is not on the unit sphere is refused.
+    write_mesh(dir / "notsphere.off", ellipsoid({2, 1, 1}, 1));
+    r = cald("remesh " + p("b.off") + " " + p("s.off") + " -o " + p("x.off") + " --template " +
+             p("notsphere.off"));
+    EXPECT_EQ(r.code, 1) << r.err;
+    EXPECT_NE(r.err.find("not 1"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "x.off"));
+}
+
+TEST(CliTest, MorphWritesNumberedFramesFromAToB) {
+    const test::TempDir dir;
+    const auto p = [&](const char* name) { return quote((dir / name).string()); };
+    write_mesh(dir / "a.off", bumpy_ellipsoid());
+    write_mesh(dir / "b.off", ellipsoid({1.0, 1.3, 1.6}, 3));
+    ASSERT_EQ(cald("map -q " + p("a.off") + " -o " + p("sa.off")).code, 0);
+    ASSERT_EQ(cald("map -q " + p("b.off") + " -o " + p("sb.off")).code, 0);
+    const Outcome r = cald("morph " + p("a.off") + " " + p("sa.off") + " " + p("b.off") + " " +
+                           p("sb.off") + " --frames 4 --level 2 -o " + p("frame_"));
+    ASSERT_EQ(r.code, 0) << r.err;
+    for (const char* f : {"frame_000.off", "frame_001.off", "frame_002.off", "frame_003.off"}) {
+        EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+    }
+    EXPECT_FALSE(std::filesystem::exists(dir / "frame_004.off"));
+    // Frame 0 is A remeshed and the last frame B remeshed, on the same template.
+    ASSERT_EQ(
+        cald("remesh -q " + p("a.off") + " " + p("sa.off") + " --level 2 -o " + p("ra.off")).code,
+        0);
+    EXPECT_LT((read_mesh(dir / "frame_000.off").mesh.V - read_mesh(dir / "ra.off").mesh.V)
+                  .cwiseAbs()
+                  .maxCoeff(),
+              1e-9);
+    EXPECT_EQ(read_mesh(dir / "frame_003.off").mesh.F, icosphere(2).F);
+}
+
 // The verdict on the whole shared corpus, as the foundation issue asks of `cald check`.
 TEST(CliRealDataTest, CheckGivesTheRightVerdictOnEverySharedFile) {
     CALD_REQUIRE_SHARED_DATA();
