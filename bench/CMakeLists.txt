@@ -9,3 +9,11 @@ target_compile_definitions(bench_check PRIVATE
 add_executable(bench_map bench_map.cpp)
 target_link_libraries(bench_map PRIVATE cald::cald cald_warnings)
 target_compile_definitions(bench_map PRIVATE CALD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(bench_spharm bench_spharm.cpp)
+target_link_libraries(bench_spharm PRIVATE cald::cald cald_warnings)
+target_compile_definitions(bench_spharm PRIVATE CALD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(bench_remesh bench_remesh.cpp)
+target_link_libraries(bench_remesh PRIVATE cald::cald cald_warnings)
+target_compile_definitions(bench_remesh PRIVATE CALD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

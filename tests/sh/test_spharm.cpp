@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <cmath>
 #include <numbers>
@@ -93,6 +94,20 @@ TEST(ShLeastSquaresTest, RecoversABandLimitedFunctionExactly) {
     const Eigen::VectorXd weights = Eigen::VectorXd::LinSpaced(p.rows(), 0.5, 2.0);
     EXPECT_LT((sh_least_squares(p, values, degree, weights).coefficients - c).cwiseAbs().maxCoeff(),
               1e-10);
+}
+
+TEST(ShLeastSquaresTest, ConditionEstimateIsCloseToTheTrueCondition) {
+    for (int degree : {4, 10}) {
+        const Vertices p = random_unit_vectors(400, 19);
+        const Eigen::MatrixXd b = sh_basis(p, degree);
+        const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(b.transpose() * b);
+        const double exact = std::sqrt(eig.eigenvalues().maxCoeff() / eig.eigenvalues().minCoeff());
+        const double estimate =
+            sh_least_squares(p, Eigen::MatrixXd::Zero(400, 1), degree).condition;
+        EXPECT_LE(estimate, exact * (1.0 + 1e-9)) << degree;
+        EXPECT_GE(estimate, 0.9 * exact) << degree;
+        EXPECT_GT(exact, 1.5) << degree;  // random points: a condition that means something
+    }
 }
 
 TEST(ShLeastSquaresTest, RefusesADegreeTooHighForThePoints) {

@@ -9,6 +9,40 @@
 #include "cald/sh/basis.h"
 
 namespace cald {
+namespace {
+
+// The 2-norm condition number of the weighted basis B is sqrt(lambda_max / lambda_min) of the
+// normal matrix B^T W B. Both extremes by a fixed number of power steps (on the matrix, and on
+// its inverse through the Cholesky factor): O(k^2) each, nothing next to the O(n k^2)
+// accumulation, and far closer than the ratio of Cholesky pivots, which stays near 1 while the
+// true condition grows with the degree. From a fixed start, so the estimate is deterministic.
+double condition_estimate(const Eigen::MatrixXd& normal,
+                          const Eigen::LLT<Eigen::MatrixXd, Eigen::Lower>& llt) {
+    const Eigen::Index k = normal.rows();
+    Eigen::VectorXd start(k);
+    for (Eigen::Index i = 0; i < k; ++i)
+        start(i) = 1.0 + 0.5 * std::sin(1.0 + 2.0 * static_cast<double>(i));
+    start.normalize();
+    Eigen::VectorXd x = start;
+    double largest = 0.0;
+    for (int step = 0; step < 40; ++step) {
+        const Eigen::VectorXd y = normal.selfadjointView<Eigen::Lower>() * x;
+        largest = y.norm();
+        if (!(largest > 0.0)) return INFINITY;
+        x = y / largest;
+    }
+    x = start;
+    double inverse_largest = 0.0;
+    for (int step = 0; step < 40; ++step) {
+        const Eigen::VectorXd y = llt.solve(x);
+        inverse_largest = y.norm();
+        if (!std::isfinite(inverse_largest)) return INFINITY;
+        x = y / inverse_largest;
+    }
+    return std::sqrt(largest * inverse_largest);
+}
+
+}  // namespace
 
 Eigen::MatrixXd sh_fit(const Eigen::MatrixXd& basis, const Eigen::MatrixXd& values,
                        double regularization) {
@@ -76,11 +110,7 @@ ShLeastSquares sh_least_squares(const Vertices& points, const Eigen::MatrixXd& v
     }
     const Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> llt(normal.selfadjointView<Eigen::Lower>());
     ShLeastSquares result;
-    const Eigen::VectorXd pivots = llt.info() == Eigen::Success
-                                       ? Eigen::VectorXd(llt.matrixLLT().diagonal())
-                                       : Eigen::VectorXd::Zero(k);
-    const double smallest = pivots.minCoeff(), largest = pivots.maxCoeff();
-    result.condition = smallest > 0.0 ? largest / smallest : INFINITY;
+    result.condition = llt.info() == Eigen::Success ? condition_estimate(normal, llt) : INFINITY;
     if (!(result.condition <= max_condition)) {
         throw NumericalError(
             "sh_least_squares: the degree-" + std::to_string(degree) +

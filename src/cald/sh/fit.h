@@ -21,16 +21,16 @@ namespace cald {
 /// The result of sh_least_squares.
 struct ShLeastSquares {
     Eigen::MatrixXd coefficients;  ///< (degree + 1)^2 by #columns of values
-    /// Estimate of the 2-norm condition number of the weighted basis (the square root of the
-    /// ratio of the largest to the smallest pivot of the Cholesky factorization of the normal
-    /// matrix): a lower bound of the true condition number, within a small factor in practice.
+    /// Estimate of the 2-norm condition number of the weighted basis, sqrt(lambda_max /
+    /// lambda_min) of the normal matrix, both by 40 power steps (the smallest through the
+    /// Cholesky factor): a lower bound of the true value that is close to it in practice.
     double condition = 0.0;
 };
 
 /// Weighted least squares min sum_i w_i |sum_k Y_k(p_i) c_k - values_i|^2 over the points p_i
 /// (unit vectors, one per row). The basis is never stored whole: the normal equations are
 /// accumulated over blocks of points, so memory is O(#basis^2) whatever the number of points, and
-/// solved with a Cholesky factorization whose pivots give the condition estimate.
+/// solved with a Cholesky factorization, which also gives the condition estimate.
 /// \param weights empty for unit weights, else one positive finite weight per point
 /// \throw InvalidArgumentError if sizes differ, a weight is not positive, or there are fewer
 ///        points than coefficients ("degree 20 needs at least 441 points, got 300")
