@@ -14,6 +14,7 @@
 // through its initial map (Algorithm 1; the cost of point location does not need the full
 // CALD) and for the identity map of a level-7 icosphere.
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
