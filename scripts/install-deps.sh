@@ -10,6 +10,7 @@ packages=(
     libsuitesparse-dev   # CHOLMOD sparse Cholesky
     zlib1g-dev           # .gz input
     libgiftiio-dev       # GIfTI surfaces
+    libpng-dev           # 16-bit PNG geometry images
     libcli11-dev nlohmann-json3-dev libfmt-dev   # the command line and its reports
     libgtest-dev libgmock-dev libbenchmark-dev   # tests and benchmarks
 )

@@ -36,6 +36,7 @@ cald_test(test_param
     param/test_metrics.cpp)
 
 cald_test(test_remesh
+    remesh/test_geometry_image.cpp
     remesh/test_remesh.cpp
     remesh/test_sphere_locator.cpp)
 
@@ -43,6 +44,7 @@ cald_test(test_io
     io/test_byu.cpp
     io/test_freesurfer.cpp
     io/test_gifti.cpp
+    io/test_image_io.cpp
     io/test_malformed.cpp
     io/test_mesh_io.cpp
     io/test_obj.cpp

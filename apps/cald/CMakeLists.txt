@@ -2,6 +2,7 @@ add_executable(cald_app
     main.cpp
     check_command.cpp
     distance_command.cpp
+    geometry_image_command.cpp
     json_report.cpp
     map_command.cpp
     map_inputs.cpp

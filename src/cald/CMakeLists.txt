@@ -4,6 +4,7 @@
 #   core <- remesh
 # core and sh depend on Eigen only, param adds CHOLMOD, io adds zlib and libgiftiio; nothing
 # here prints or exits.
+# io also links libpng privately, for geometry images (io/image_io.cpp).
 
 add_library(cald_core
     core/check.cpp
@@ -21,6 +22,7 @@ target_include_directories(cald_core PUBLIC
 target_link_libraries(cald_core PUBLIC Eigen3::Eigen PRIVATE cald_warnings)
 
 add_library(cald_io
+    io/image_io.cpp
     io/mesh_io.cpp
     io/spharm_io.cpp
     io/detail/file_bytes.cpp
@@ -37,6 +39,7 @@ add_library(cald_io
 add_library(cald::io ALIAS cald_io)
 target_link_libraries(cald_io PUBLIC cald_core cald_sh
     PRIVATE ZLIB::ZLIB GIFTI::GIFTI nlohmann_json::nlohmann_json cald_warnings)
+target_link_libraries(cald_io PRIVATE PNG::PNG)
 
 add_library(cald_sh
     sh/basis.cpp
@@ -62,6 +65,7 @@ add_library(cald::param ALIAS cald_param)
 target_link_libraries(cald_param PUBLIC cald_core cald_sh PRIVATE CHOLMOD::CHOLMOD cald_warnings)
 
 add_library(cald_remesh
+    remesh/geometry_image.cpp
     remesh/remesh.cpp
     remesh/sphere_locator.cpp)
 add_library(cald::remesh ALIAS cald_remesh)

@@ -107,7 +107,8 @@ TEST(CliTest, BadUsageExitsOne) {
 
 TEST(CliTest, EverySubcommandHasHelp) {
     for (const std::string sub :
-         {"", "check ", "map ", "spharm ", "shape ", "reconstruct ", "distance "}) {
+         {"", "check ", "map ", "spharm ", "shape ", "reconstruct ", "distance ", "remesh ",
+          "morph ", "geometry-image ", "geometry-image-mesh "}) {
         const Outcome r = cald(sub + "--help");
         EXPECT_EQ(r.code, 0) << sub;
         EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub << r.out;
@@ -387,6 +388,86 @@ TEST(CliRealDataTest, CheckGivesTheRightVerdictOnEverySharedFile) {
             EXPECT_FALSE(j.at("check").at("problems").empty()) << name;
         }
     }
+}
+
+// cald geometry-image and geometry-image-mesh: the ellipsoid through its natural map (the
+// icosphere it is scaled from) to images and back to a closed mesh.
+TEST(CliTest, GeometryImageWritesItsFilesAndComesBackAsAClosedMesh) {
+    const test::TempDir dir;
+    const auto p = [&](const char* name) { return quote((dir / name).string()); };
+    write_mesh(dir / "e.off", ellipsoid({1.0, 2.0, 3.0}, 2));
+    write_mesh(dir / "s.off", icosphere(2));
+    const Outcome r = cald("geometry-image " + p("e.off") + " " + p("s.off") + " --size 33 -o " +
+                           p("g.png") + " --report " + p("r.json"));
+    ASSERT_EQ(r.code, 0) << r.out << r.err;
+    for (const char* name : {"g.png", "g.json", "g.pfm", "g.normals.png", "r.json"}) {
+        EXPECT_TRUE(std::filesystem::is_regular_file(dir / name)) << name;
+    }
+    EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()),
+                            std::filesystem::directory_iterator()),
+              7);  // the two meshes and the five outputs, no temporary file left
+    const auto j = nlohmann::json::parse(slurp(dir / "g.json"));
+    EXPECT_EQ(j.at("format"), "cald-geometry-image");
+    EXPECT_EQ(j.at("size"), 33);
+    EXPECT_EQ(j.at("positions_png"), "g.png");
+    EXPECT_EQ(j.at("normals_png"), "g.normals.png");
+    EXPECT_NEAR(j.at("bounding_box").at("max").at(2).get<double>(), 3.0, 1e-12);  // +z sampled
+    const int vertices = 33 * 33 - 2 * 33 + 3;
+    for (const char* image : {"g.png", "g.pfm"}) {
+        const Outcome back = cald("geometry-image-mesh " + p(image) + " -o " + p("back.ply"));
+        ASSERT_EQ(back.code, 0) << image << back.out << back.err;
+        const TriMesh mesh = read_mesh(dir / "back.ply").mesh;
+        EXPECT_EQ(mesh.num_vertices(), vertices) << image;
+        const Outcome check = cald("check " + p("back.ply"));
+        EXPECT_EQ(check.code, 0) << image << check.out;
+    }
+    EXPECT_EQ(cald("geometry-image --help").code, 0);
+    EXPECT_EQ(cald("geometry-image-mesh --help").code, 0);
+}
+
+TEST(CliTest, GeometryImageRefusesMissingInputsAndBadSizesAndWritesNothing) {
+    const test::TempDir dir;
+    const auto p = [&](const char* name) { return quote((dir / name).string()); };
+    write_mesh(dir / "e.off", ellipsoid({1.0, 2.0, 3.0}, 2));
+    write_mesh(dir / "s.off", icosphere(2));
+    write_mesh(dir / "small.off", icosphere(1));
+    const std::string inputs = p("e.off") + " " + p("s.off");
+    Outcome r = cald("geometry-image " + p("e.off") + " " + p("none.off") + " -o " + p("g.png"));
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find("none.off"), std::string::npos) << r.err;
+    for (const char* size : {"2", "5000", "-1", "x"}) {
+        r = cald("geometry-image " + inputs + " --size " + size + " -o " + p("g.png"));
+        EXPECT_EQ(r.code, 1) << size << r.err;
+    }
+    r = cald("geometry-image " + inputs + " --size 64 -o " + p("g.png"));
+    EXPECT_EQ(r.code, 1) << r.err;
+    EXPECT_NE(r.err.find("size 64 is even"), std::string::npos) << r.err;
+    r = cald("geometry-image " + inputs + " -o " + p("g.jpg"));
+    EXPECT_EQ(r.code, 1) << r.err;
+    r = cald("geometry-image " + p("e.off") + " " + p("small.off") + " -o " + p("g.png"));
+    EXPECT_EQ(r.code, 1) << r.err;
+    r = cald("geometry-image " + inputs + " -o " + p("no/g.png"));
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
+    EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()),
+                            std::filesystem::directory_iterator()),
+              3);
+
+    // The way back: a missing sidecar, the normal image, a file that is no image.
+    ASSERT_EQ(cald("geometry-image " + inputs + " --size 9 -q -o " + p("g.png")).code, 0);
+    std::filesystem::copy_file(dir / "g.png", dir / "lone.png");
+    r = cald("geometry-image-mesh " + p("lone.png") + " -o " + p("m.off"));
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find("lone.json"), std::string::npos) << r.err;
+    r = cald("geometry-image-mesh " + p("g.normals.png") + " --sidecar " + p("g.json") + " -o " +
+             p("m.off"));
+    EXPECT_EQ(r.code, 1) << r.err;
+    EXPECT_NE(r.err.find("normal image"), std::string::npos) << r.err;
+    std::ofstream(dir / "junk.pfm") << "PF\n9 9\n-1\n";
+    r = cald("geometry-image-mesh " + p("junk.pfm") + " -o " + p("m.off"));
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find("junk.pfm: truncated"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "m.off"));
 }
 
 }  // namespace

@@ -64,8 +64,8 @@ int canonical_pixel(int row, int column, int size) {
 Eigen::Vector3d octahedral_to_sphere(const Eigen::Vector2d& square) {
     const double u = square(0), v = square(1);
     if (!(std::abs(u) <= 1.0) || !(std::abs(v) <= 1.0)) {
-        throw InvalidArgumentError("octahedral_to_sphere: the point (" + std::to_string(u) +
-                                   ", " + std::to_string(v) +
+        throw InvalidArgumentError("octahedral_to_sphere: the point (" + std::to_string(u) + ", " +
+                                   std::to_string(v) +
                                    ") is outside the square [-1, 1]^2 or not finite");
     }
     const double z = 1.0 - std::abs(u) - std::abs(v);
@@ -95,8 +95,7 @@ Eigen::Vector2d geometry_image_square_point(int row, int column, int size) {
     if (row < 0 || row >= size || column < 0 || column >= size) {
         throw InvalidArgumentError("geometry_image_square_point: pixel (" + std::to_string(row) +
                                    ", " + std::to_string(column) + ") is outside the " +
-                                   std::to_string(size) + " by " + std::to_string(size) +
-                                   " image");
+                                   std::to_string(size) + " by " + std::to_string(size) + " image");
     }
     const double m = size - 1;
     // Integer numerators keep mirrored pixels exact negatives of each other.
@@ -185,9 +184,9 @@ GeometryImage geometry_image(const TriMesh& object, const SphereLocator& locator
         locator.faces().rows() != object.num_faces()) {
         throw InvalidArgumentError(
             "geometry_image: the locator's map has " + std::to_string(locator.sphere().rows()) +
-            " vertices and " + std::to_string(locator.faces().rows()) +
-            " faces but the object " + std::to_string(object.num_vertices()) + " and " +
-            std::to_string(object.num_faces()) + "; build it from the object's map and faces");
+            " vertices and " + std::to_string(locator.faces().rows()) + " faces but the object " +
+            std::to_string(object.num_vertices()) + " and " + std::to_string(object.num_faces()) +
+            "; build it from the object's map and faces");
     }
     const GeometryImageGrid grid = geometry_image_grid(size);
     const auto samples = static_cast<Eigen::Index>(grid.vertex_pixel.size());
