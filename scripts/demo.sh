@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job on a mesh the repository ships: read it, check that it can be mapped to the
 # sphere, map it (CALD), describe it by a degree-15 SPHARM model, reconstruct that model and
-# measure how far it is from the original. Installs what it needs and builds cald first.
+# measure how far it is from the original, remesh it on a level-4 icosphere and write its
+# geometry image. Installs what it needs and builds cald first.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -32,3 +33,9 @@ echo
     --degree 30
 echo "\$ cald distance out/demo/hippocampus.spharm.json out/demo/hippocampus.degree30.json --degree 30"
 "$cald" distance out/demo/hippocampus.spharm.json out/demo/hippocampus.degree30.json --degree 30
+echo
+echo "\$ cald remesh $mesh out/demo/hippocampus.sphere.off -o out/demo/hippocampus.remeshed.off --level 4"
+"$cald" remesh "$mesh" out/demo/hippocampus.sphere.off -o out/demo/hippocampus.remeshed.off --level 4
+echo
+echo "\$ cald geometry-image $mesh out/demo/hippocampus.sphere.off --size 257 -o out/demo/hippocampus.gim.png"
+"$cald" geometry-image "$mesh" out/demo/hippocampus.sphere.off --size 257 -o out/demo/hippocampus.gim.png
