@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <random>
+
 #include <Eigen/LU>
 #include <numbers>
 
@@ -28,6 +31,26 @@ TEST(SphereTest, OctantHasAnEighthOfTheSphere) {
     EXPECT_NEAR(spherical_triangle_area(x, y, z), pi / 2, 1e-14);
     EXPECT_NEAR(spherical_triangle_area(x, z, y), -pi / 2, 1e-14);
     EXPECT_NEAR(spherical_corner_angle(x, y, z), pi / 2, 1e-14);
+}
+
+TEST(SphereTest, TriangleAreaAgreesWithAtan2AtEveryScale) {
+    // The small-triangle fast path must give the Van Oosterom-Strackee value to rounding.
+    std::mt19937 rng(5);
+    std::normal_distribution<double> normal;
+    for (double size : {1e-6, 1e-3, 0.03, 0.1, 0.2, 0.5, 1.5}) {
+        for (int i = 0; i < 200; ++i) {
+            const Eigen::Vector3d a =
+                Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+            const Eigen::Vector3d b =
+                (a + size * Eigen::Vector3d(normal(rng), normal(rng), normal(rng))).normalized();
+            const Eigen::Vector3d c =
+                (a + size * Eigen::Vector3d(normal(rng), normal(rng), normal(rng))).normalized();
+            const double det = a.dot(b.cross(c));
+            const double exact = 2.0 * std::atan2(det, 1.0 + a.dot(b) + b.dot(c) + c.dot(a));
+            EXPECT_NEAR(spherical_triangle_area(a, b, c), exact, 4e-16 * std::abs(exact) + 1e-300)
+                << size << " " << i;
+        }
+    }
 }
 
 TEST(SphereTest, ProjectedIcosphereCoversExactlyFourPi) {

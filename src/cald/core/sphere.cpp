@@ -25,6 +25,22 @@ double spherical_triangle_area(const Eigen::Vector3d& a, const Eigen::Vector3d& 
                                const Eigen::Vector3d& c) {
     const double det = a.dot(b.cross(c));
     const double denominator = 1.0 + a.dot(b) + b.dot(c) + c.dot(a);
+    // For the small triangles of a fine map det / denominator is tiny, and the odd Taylor series
+    // of atan to t^13 equals atan2 to rounding (the first term left out is below
+    // t^14 / 15 < 3e-17 relative for |t| <= 0.08) at a fraction of libm's cost: this is the
+    // innermost call of local smoothing.
+    if (denominator > 0.0) {
+        const double t = det / denominator;
+        if (std::abs(t) <= 0.08) {
+            const double t2 = t * t;
+            const double series =
+                1.0 + t2 * (-1.0 / 3.0 +
+                            t2 * (1.0 / 5.0 +
+                                  t2 * (-1.0 / 7.0 + t2 * (1.0 / 9.0 + t2 * (-1.0 / 11.0 +
+                                                                             t2 * (1.0 / 13.0))))));
+            return 2.0 * t * series;
+        }
+    }
     return 2.0 * std::atan2(det, denominator);
 }
 
