@@ -1,13 +1,17 @@
 // Stanford PLY: round trips in both encodings, the real CGAL file, every numeric type and byte
-// order, the elements and properties a mesh reader must step over, triangle strips, and every
-// rejection path with the place it names.
+// order, the elements and properties a mesh reader must step over, triangle strips, vertex
+// attributes (read, grouped, written back), and every rejection path with the place it names.
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <iomanip>
+#include <limits>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -109,6 +113,7 @@ TEST(PlyTest, RoundTripBinaryAndAsciiIsExact) {
             EXPECT_EQ(back.mesh.V, mesh.V) << binary;
             EXPECT_EQ(back.mesh.F, mesh.F) << binary;
             EXPECT_TRUE(back.info.notes.empty());
+            EXPECT_TRUE(back.attributes.empty());
         }
     }
 }
@@ -136,6 +141,8 @@ TEST(PlyTest, RealCgalSphereIsReadWithEveryPointOnTheSphere) {
     EXPECT_NEAR(radii.minCoeff(), 0.5, 1e-4);
     EXPECT_NEAR(radii.maxCoeff(), 0.5, 1e-4);
     EXPECT_NE(cald::signed_volume(m.mesh), 0.0);
+    // The CGAL file has x, y, z only: nothing is invented.
+    EXPECT_TRUE(m.attributes.empty());
 }
 
 TEST(PlyTest, AsciiAndBothByteOrdersGiveTheSameMesh) {
@@ -365,6 +372,356 @@ TEST(PlyTest, NonFiniteCoordinatesAreDataNotErrors) {
     const cald::LoadedMesh m = read_ply_bytes(text);
     EXPECT_TRUE(std::isnan(m.mesh.V(1, 0)));
     EXPECT_TRUE(std::isinf(m.mesh.V(1, 1)));
+}
+
+// Vertex attributes
+
+/// The attribute of that name; a test failure if there is none.
+const cald::VertexAttribute& attribute(const cald::LoadedMesh& m, const std::string& name) {
+    for (const cald::VertexAttribute& a : m.attributes) {
+        if (a.name == name) return a;
+    }
+    ADD_FAILURE() << "no attribute '" << name << "'";
+    static const cald::VertexAttribute none;
+    return none;
+}
+
+std::vector<std::string> attribute_names(const cald::LoadedMesh& m) {
+    std::vector<std::string> names;
+    for (const cald::VertexAttribute& a : m.attributes) names.push_back(a.name);
+    return names;
+}
+
+/// Equal names, shapes and values, NaN equal to NaN.
+void expect_same_attributes(const std::vector<cald::VertexAttribute>& expected,
+                            const std::vector<cald::VertexAttribute>& actual) {
+    ASSERT_EQ(actual.size(), expected.size());
+    for (std::size_t a = 0; a < expected.size(); ++a) {
+        SCOPED_TRACE(expected[a].name);
+        EXPECT_EQ(actual[a].name, expected[a].name);
+        ASSERT_EQ(actual[a].values.rows(), expected[a].values.rows());
+        ASSERT_EQ(actual[a].values.cols(), expected[a].values.cols());
+        const auto& e = expected[a].values.array();
+        const auto& r = actual[a].values.array();
+        EXPECT_TRUE(((e == r) || (e.isNaN() && r.isNaN())).all()) << actual[a].values;
+    }
+}
+
+/// The tetrahedron with properties around x, y, z: a normal, an RGBA colour, a quality, a
+/// list, a texture coordinate (s, t) and an integer label.
+const std::string attribute_vertex_header =
+    "property float x\nproperty float y\nproperty float z\n"
+    "property float nx\nproperty float ny\nproperty float nz\n"
+    "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty uchar alpha\n"
+    "property float quality\nproperty list uchar float extra\n"
+    "property float s\nproperty float t\nproperty int label\n";
+
+const double attribute_rows[4][12] = {
+    // nx ny nz, r g b a, quality, s t, label
+    {-1, -1, -1, 255, 0, 0, 255, 0.5, 0, 0, 1},
+    {1, 0, 0, 0, 255, 0, 128, 1.25, 1, 0, 2},
+    {0, 1, 0, 0, 0, 255, 0, -2, 0, 1, -3},
+    {0, 0, 1, 10, 20, 30, 40, 1e6, 0.25, 0.75, 70000},
+};
+
+/// Shortest text of a value (a test helper; the library's format_double is internal).
+std::string num(double value) {
+    std::ostringstream out;
+    out << std::setprecision(17) << value;
+    return out.str();
+}
+
+std::string ascii_attribute_tetrahedron() {
+    std::string text = "ply\nformat ascii 1.0\nelement vertex 4\n" + attribute_vertex_header +
+                       "element face 4\nproperty list uchar int vertex_indices\nend_header\n";
+    for (int v = 0; v < 4; ++v) {
+        const double* r = attribute_rows[v];
+        for (int k = 0; k < 3; ++k) text += std::to_string(tet_points[v][k]) + " ";
+        for (int k = 0; k < 8; ++k) text += num(r[k]) + " ";
+        text += "2 7 8 ";  // the list
+        text += num(r[8]) + " " + num(r[9]) + " " + std::to_string(static_cast<int>(r[10])) + "\n";
+    }
+    for (const auto& f : tet_faces) {
+        text += "3 " + std::to_string(f[0]) + " " + std::to_string(f[1]) + " " +
+                std::to_string(f[2]) + "\n";
+    }
+    return text;
+}
+
+std::string binary_attribute_tetrahedron(std::endian order) {
+    std::string text =
+        std::string("ply\nformat ") +
+        (order == std::endian::little ? "binary_little_endian" : "binary_big_endian") +
+        " 1.0\nelement vertex 4\n" + attribute_vertex_header +
+        "element face 4\nproperty list uchar int vertex_indices\nend_header\n";
+    Bin bin(order);
+    for (int v = 0; v < 4; ++v) {
+        const double* r = attribute_rows[v];
+        for (int k = 0; k < 3; ++k) bin.put(static_cast<float>(tet_points[v][k]));
+        for (int k = 0; k < 3; ++k) bin.put(static_cast<float>(r[k]));
+        for (int k = 3; k < 7; ++k) bin.put(static_cast<std::uint8_t>(r[k]));
+        bin.put(static_cast<float>(r[7]));
+        bin.put(std::uint8_t{2}).put(7.0f).put(8.0f);
+        bin.put(static_cast<float>(r[8])).put(static_cast<float>(r[9]));
+        bin.put(static_cast<std::int32_t>(r[10]));
+    }
+    for (const auto& f : tet_faces) {
+        bin.put(std::uint8_t{3});
+        for (const int i : f) bin.put(static_cast<std::int32_t>(i));
+    }
+    return text + bin.out;
+}
+
+void expect_attribute_tetrahedron(const cald::LoadedMesh& m) {
+    expect_tetrahedron(m.mesh);
+    EXPECT_EQ(attribute_names(m),
+              (std::vector<std::string>{"normal", "color", "quality", "texcoord", "label"}));
+    const int first[] = {0, 3, 7, 8, 10};
+    const int width[] = {3, 4, 1, 2, 1};
+    for (std::size_t a = 0; a < m.attributes.size() && a < 5; ++a) {
+        const Eigen::MatrixXd& values = m.attributes[a].values;
+        ASSERT_EQ(values.rows(), 4) << m.attributes[a].name;
+        ASSERT_EQ(values.cols(), width[a]) << m.attributes[a].name;
+        for (int v = 0; v < 4; ++v) {
+            for (int c = 0; c < width[a]; ++c) {
+                EXPECT_EQ(values(v, c), attribute_rows[v][first[a] + c])
+                    << m.attributes[a].name << " " << v << " " << c;
+            }
+        }
+    }
+    ASSERT_EQ(m.info.notes.size(), 1u);
+    EXPECT_EQ(m.info.notes[0],
+              "vertex list properties skipped (a list is not a per-vertex value): 'extra'");
+}
+
+TEST(PlyTest, VertexPropertiesAreReadAsNamedAttributes) {
+    expect_attribute_tetrahedron(read_ply_bytes(ascii_attribute_tetrahedron()));
+}
+
+TEST(PlyTest, BinaryAttributesMatchAsciiInBothByteOrders) {
+    expect_attribute_tetrahedron(read_ply_bytes(binary_attribute_tetrahedron(std::endian::little)));
+    expect_attribute_tetrahedron(read_ply_bytes(binary_attribute_tetrahedron(std::endian::big)));
+}
+
+TEST(PlyTest, ListPropertiesOnVerticesAreSkippedWithANote) {
+    const cald::LoadedMesh m = read_ply_bytes(
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty list uchar int neighbours\n"
+        "property float x\nproperty float y\nproperty float z\nproperty list int float w\n"
+        "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+        "2 1 2 0 0 0 0\n0 1 0 0 1 0.5\n1 0 0 1 0 3 1 2 3\n3 0 1 2\n");
+    EXPECT_EQ(m.mesh.num_vertices(), 3);
+    EXPECT_EQ(m.mesh.V.row(2), Eigen::RowVector3d(0, 1, 0));
+    EXPECT_TRUE(m.attributes.empty());
+    ASSERT_EQ(m.info.notes.size(), 1u);
+    EXPECT_TRUE(contains(m.info.notes[0], "'neighbours' 'w'")) << m.info.notes[0];
+}
+
+TEST(PlyTest, PropertiesAreGroupedOnlyWhenTheWholeGroupIsThere) {
+    // "name/columns ..." of the attributes read from vertex properties named as in `props`.
+    const auto names_of = [](const std::string& props) {
+        std::string header = "property float x\nproperty float y\nproperty float z\n";
+        std::string row = "0 0 0";
+        std::istringstream words(props);
+        int n = 0;
+        for (std::string word; words >> word;) {
+            header += "property float " + word + "\n";
+            row += ' ';
+            row += std::to_string(++n);
+        }
+        std::string text = "ply\nformat ascii 1.0\nelement vertex 3\n" + header +
+                           "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+        for (int v = 0; v < 3; ++v) text += row + "\n";
+        text += "3 0 1 2\n";
+        const cald::LoadedMesh m = read_ply_bytes(text);
+        std::string out;
+        for (const cald::VertexAttribute& a : m.attributes) {
+            if (!out.empty()) out += ' ';
+            out += a.name + "/" + std::to_string(a.values.cols());
+        }
+        return out;
+    };
+    // Incomplete groups stay single properties.
+    EXPECT_EQ(names_of("red green"), "red/1 green/1");
+    EXPECT_EQ(names_of("nx nz"), "nx/1 nz/1");
+    // Columns in their conventional order, wherever the file has them.
+    EXPECT_EQ(names_of("blue alpha green red"), "color/4");
+    EXPECT_EQ(names_of("u v"), "texcoord/2");
+    EXPECT_EQ(names_of("texture_u texture_v"), "texcoord/2");
+    // Only one texcoord: the second pair keeps its names.
+    EXPECT_EQ(names_of("s t u v"), "texcoord/2 u/1 v/1");
+    // A property already called "color" keeps red, green, blue apart: no two of one name.
+    EXPECT_EQ(names_of("color red green blue"), "color/1 red/1 green/1 blue/1");
+    // NAME_0, NAME_1, ... in a row is one attribute; a lone NAME_0 or a gap is not.
+    EXPECT_EQ(names_of("w_0 w_1 w_2 q"), "w/3 q/1");
+    EXPECT_EQ(names_of("w_0 q"), "w_0/1 q/1");
+    EXPECT_EQ(names_of("w_0 w_2"), "w_0/1 w_2/1");
+    EXPECT_EQ(names_of("w w_0 w_1"), "w/1 w_0/1 w_1/1");
+    // Attributes are in the order of their first property.
+    EXPECT_EQ(names_of("quality nz ny nx label"), "quality/1 normal/3 label/1");
+}
+
+TEST(PlyTest, RepeatedVertexPropertiesAreSkippedWithANote) {
+    const std::string text =
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+        "property float z\nproperty float x\nproperty float q\nproperty float q\n"
+        "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+        "0 0 0 9 1 8\n1 0 0 9 2 8\n0 1 0 9 3 8\n3 0 1 2\n";
+    const cald::LoadedMesh r = read_ply_bytes(text);
+    EXPECT_EQ(r.mesh.V.row(1), Eigen::RowVector3d(1, 0, 0));
+    EXPECT_EQ(attribute_names(r), std::vector<std::string>{"q"});
+    EXPECT_EQ(attribute(r, "q").values(2, 0), 3.0);
+    ASSERT_EQ(r.info.notes.size(), 1u);
+    EXPECT_TRUE(contains(r.info.notes[0], "the repeats skipped: 'x' 'q'")) << r.info.notes[0];
+}
+
+/// Attributes of every kind the writer maps, on the 12 vertices of an icosahedron.
+std::vector<cald::VertexAttribute> sample_attributes(Eigen::Index n) {
+    std::vector<cald::VertexAttribute> out;
+    Eigen::MatrixXd color(n, 3);
+    Eigen::MatrixXd rgba(n, 4);
+    Eigen::MatrixXd normal(n, 3);
+    Eigen::MatrixXd texcoord(n, 2);
+    Eigen::MatrixXd thickness(n, 1);
+    Eigen::MatrixXd label(n, 1);
+    Eigen::MatrixXd feature(n, 5);
+    for (Eigen::Index v = 0; v < n; ++v) {
+        const double t = static_cast<double>(v);
+        color.row(v) << static_cast<double>((v * 37) % 256), 255, 0;
+        rgba.row(v) << 0.1 * t, 0.5, 1.0, 0.0;  // float colours in [0, 1]
+        normal.row(v) << std::cos(t), std::sin(t), 0.0;
+        texcoord.row(v) << 0.5f * static_cast<float>(t), 0.25;
+        thickness(v, 0) = 1.0 / (1.0 + t);  // not a float
+        label(v, 0) = static_cast<double>(v % 3) - 1.0;
+        for (int c = 0; c < 5; ++c) feature(v, c) = t * 10 + c;
+    }
+    thickness(0, 0) = std::numeric_limits<double>::quiet_NaN();
+    thickness(1, 0) = -std::numeric_limits<double>::infinity();
+    out.push_back({"color", color});
+    out.push_back({"thickness", thickness});
+    out.push_back({"normal", normal});
+    out.push_back({"texcoord", texcoord});
+    out.push_back({"label", label});
+    out.push_back({"feature", feature});
+    out.push_back({"rgba_0", rgba.col(0)});  // a lone NAME_0 stays a name
+    // Longer than messages show a name: kept whole all the same.
+    out.push_back({"a_rather_long_attribute_name_from_some_pipeline_stage_7", label});
+    return out;
+}
+
+TEST(PlyTest, AttributesRoundTripExactlyInBothEncodings) {
+    const cald::TriMesh mesh = cald::icosphere(0);
+    const std::vector<cald::VertexAttribute> attributes = sample_attributes(mesh.num_vertices());
+    for (const bool binary : {false, true}) {
+        SCOPED_TRACE(binary ? "binary" : "ascii");
+        const std::string bytes = cald::write_mesh_to_memory(mesh, attributes, MeshFormat::ply,
+                                                             cald::WriteOptions{binary});
+        const cald::LoadedMesh back = read_ply_bytes(bytes);
+        EXPECT_EQ(back.mesh.V, mesh.V);
+        EXPECT_EQ(back.mesh.F, mesh.F);
+        EXPECT_TRUE(back.info.notes.empty());
+        expect_same_attributes(attributes, back.attributes);
+        // And once more: what was read writes the same bytes.
+        EXPECT_EQ(cald::write_mesh_to_memory(back.mesh, back.attributes, MeshFormat::ply,
+                                             cald::WriteOptions{binary}),
+                  bytes);
+    }
+    // The read-write-read of a file from elsewhere keeps its attributes too.
+    const cald::LoadedMesh read = read_ply_bytes(ascii_attribute_tetrahedron());
+    for (const bool binary : {false, true}) {
+        const cald::LoadedMesh again = read_ply_bytes(cald::write_mesh_to_memory(
+            read.mesh, read.attributes, MeshFormat::ply, cald::WriteOptions{binary}));
+        expect_same_attributes(read.attributes, again.attributes);
+    }
+}
+
+TEST(PlyTest, AttributesAreWrittenInTheNarrowestExactType) {
+    const cald::TriMesh mesh = cald::icosphere(0);
+    const std::string text = cald::write_mesh_to_memory(
+        mesh, sample_attributes(mesh.num_vertices()), MeshFormat::ply, cald::WriteOptions{false});
+    const std::string header = text.substr(0, text.find("end_header"));
+    EXPECT_TRUE(contains(header,
+                         "property double z\nproperty uchar red\nproperty uchar green\n"
+                         "property uchar blue\nproperty double thickness\nproperty double nx\n"
+                         "property double ny\nproperty double nz\nproperty float s\n"
+                         "property float t\nproperty float label\nproperty float feature_0\n"))
+        << header;
+    EXPECT_TRUE(contains(header,
+                         "property float feature_4\nproperty double rgba_0\nproperty float "
+                         "a_rather_long_attribute_name_from_some_pipeline_stage_7\nelement face"))
+        << header;
+    // The first vertex line: position, then the values in attribute order.
+    const std::string first = text.substr(text.find("end_header\n") + 11);
+    EXPECT_TRUE(contains(first.substr(0, first.find('\n')), " 0 255 0 nan ")) << first;
+}
+
+TEST(PlyTest, AttributesThatWouldReadBackDifferentlyAreRefused) {
+    const cald::TriMesh mesh = cald::tetrahedron();
+    const Eigen::MatrixXd one = Eigen::MatrixXd::Ones(4, 1);
+    const Eigen::MatrixXd two = Eigen::MatrixXd::Ones(4, 2);
+    struct Case {
+        std::vector<cald::VertexAttribute> attributes;
+        std::string expected;
+    };
+    const Case cases[] = {
+        {{{"mean curvature", one}},
+         "write_ply: attribute 'mean curvature': a PLY property name is printable ASCII without "
+         "white space"},
+        {{{"x", one}},
+         "write_ply: attribute 'x' needs the property 'x', which another attribute "
+         "or the position already has"},
+        {{{"q", one}, {"q", one}}, "attribute 'q' needs the property 'q'"},
+        {{{"w", two}, {"w_1", one}}, "attribute 'w_1' needs the property 'w_1'"},
+        {{{"red", one}, {"green", one}, {"blue", one}},
+         "write_ply: attribute 'red' (1 column) would read back as attribute 'color' (3 "
+         "columns); rename it"},
+        {{{"w", two}, {"w_2", one}},
+         "attribute 'w' (2 columns) would read back as attribute 'w' "
+         "(3 columns)"},
+        {{{"color", one}, {"nx", one}, {"ny", one}, {"nz", one}},
+         "attribute 'nx' (1 column) would read back as attribute 'normal'"},
+    };
+    for (const Case& c : cases) {
+        try {
+            (void)cald::write_mesh_to_memory(mesh, c.attributes, MeshFormat::ply);
+            ADD_FAILURE() << "written: " << c.expected;
+        } catch (const cald::IoError& e) {
+            EXPECT_TRUE(contains(e.what(), c.expected)) << e.what();
+        }
+    }
+    // The same attributes are fine where PLY is not involved.
+    EXPECT_NO_THROW((void)cald::write_mesh_to_memory(mesh, cases[0].attributes, MeshFormat::vtk));
+}
+
+TEST(PlyTest, MalformedAttributeValuesNameTheLineOrByte) {
+    // ASCII: a word where a number stands, and a row cut short.
+    std::string text = ascii_attribute_tetrahedron();
+    const std::size_t line2 = text.find("end_header\n") + 11;
+    const std::size_t row2 = text.find('\n', line2) + 1;  // line 23: the header has 21
+    std::string bad = text;
+    bad.replace(bad.find(' ', bad.find(' ', bad.find(' ', row2) + 1) + 1) + 1, 1, "one");
+    std::string msg = read_error(bad);
+    EXPECT_TRUE(contains(msg,
+                         "read_ply: x.ply: line 23: expected a vertex attribute value, "
+                         "found 'one'"))
+        << msg;
+    bad = text.substr(0, text.find("3 0 2 1"));
+    bad.resize(bad.rfind(' '));  // drop the label of the last vertex and the faces
+    msg = read_error(bad);
+    EXPECT_TRUE(contains(msg, "read_ply: x.ply: line ")) << msg;
+    EXPECT_TRUE(contains(msg, "file ends early: expected a vertex attribute value")) << msg;
+    // Binary: cut inside the attributes of the last vertex.
+    const std::string binary = binary_attribute_tetrahedron(std::endian::little);
+    const std::size_t body = binary.find("end_header\n") + 11;
+    const std::size_t row_bytes = 3 * 4 + 3 * 4 + 4 + 4 + 9 + 8 + 4;
+    const std::size_t cut = body + 3 * row_bytes + 3 * 4 + 3 * 4 + 2;
+    msg = read_error(std::string_view(binary).substr(0, cut));
+    EXPECT_TRUE(contains(msg, "read_ply: x.ply: byte " + std::to_string(body + 3 * row_bytes) +
+                                  ": file ends early: 'vertex' item 3 of 4 needs"))
+        << msg;
+    for (std::size_t n = body; n < binary.size(); ++n) {
+        msg = read_error(std::string_view(binary).substr(0, n));
+        EXPECT_EQ(msg.rfind("read_ply: x.ply: byte ", 0), 0u) << n << ": " << msg;
+    }
 }
 
 // Rejections

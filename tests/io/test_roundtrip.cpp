@@ -1,9 +1,13 @@
-// Every format written to a file by write_mesh reads back as the same surface through read_mesh.
+// Every format written to a file by write_mesh reads back as the same surface through read_mesh,
+// with the same vertex attributes where the format carries them.
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <map>
+#include <vector>
 
+#include "cald/core/errors.h"
 #include "cald/core/shapes.h"
 #include "cald/io/mesh_io.h"
 #include "support/test_data.h"
@@ -50,6 +54,87 @@ TEST_P(RoundTripTest, WriteThenReadGivesTheSameMesh) {
         // Writing is deterministic: the same mesh gives the same bytes.
         EXPECT_EQ(write_mesh_to_memory(mesh, format_from_path(c.name), options),
                   write_mesh_to_memory(mesh, format_from_path(c.name), options));
+    }
+}
+
+/// Attributes of the shapes read_mesh gives back: a colour, a scalar, a normal, a wide array.
+std::vector<VertexAttribute> sample_attributes(const TriMesh& mesh) {
+    const Eigen::Index n = mesh.num_vertices();
+    Eigen::MatrixXd color(n, 4);
+    Eigen::MatrixXd feature(n, 6);
+    for (Eigen::Index v = 0; v < n; ++v) {
+        color.row(v) << static_cast<double>((v * 41) % 256), 0, 255, 128;
+        for (int c = 0; c < 6; ++c) feature(v, c) = std::sin(static_cast<double>(v * 6 + c));
+    }
+    return {{"color", color},
+            {"thickness", mesh.V.rowwise().norm() / 7.0},
+            {"normal", mesh.V.rowwise().normalized()},
+            {"feature", feature}};
+}
+
+TEST_P(RoundTripTest, AttributesComeBackExactlyWhereTheFormatCarriesThem) {
+    const Case& c = GetParam();
+    const test::TempDir dir;
+    const MeshFormat format = format_from_path(c.name);
+    for (const TriMesh& mesh : {icosphere(2), tetrahedron()}) {
+        const std::vector<VertexAttribute> attributes = sample_attributes(mesh);
+        WriteOptions options;
+        options.binary = c.binary;
+        write_mesh(dir / c.name, mesh, attributes, options);
+        const LoadedMesh back = read_mesh(dir / c.name);
+        expect_same_surface(mesh, back.mesh, c.tolerance);
+        if (!format_carries_attributes(format)) {
+            // Dropped, as documented; the surface is written all the same.
+            EXPECT_TRUE(back.attributes.empty()) << c.name;
+            EXPECT_EQ(write_mesh_to_memory(mesh, attributes, format, options),
+                      write_mesh_to_memory(mesh, format, options));
+            continue;
+        }
+        ASSERT_EQ(back.attributes.size(), attributes.size()) << c.name;
+        for (std::size_t a = 0; a < attributes.size(); ++a) {
+            EXPECT_EQ(back.attributes[a].name, attributes[a].name) << c.name;
+            EXPECT_EQ(back.attributes[a].values, attributes[a].values)
+                << c.name << " " << attributes[a].name;
+        }
+    }
+}
+
+TEST(RoundTripTest, OnlyPlyAndVtkCarryAttributes) {
+    for (const MeshFormat format :
+         {MeshFormat::off, MeshFormat::obj, MeshFormat::mni_obj, MeshFormat::ply, MeshFormat::stl,
+          MeshFormat::vtk, MeshFormat::gifti, MeshFormat::freesurfer, MeshFormat::byu}) {
+        EXPECT_EQ(format_carries_attributes(format),
+                  format == MeshFormat::ply || format == MeshFormat::vtk)
+            << format_name(format);
+    }
+}
+
+TEST(RoundTripTest, MisshapenAttributesAreRefusedInEveryFormat) {
+    const TriMesh mesh = tetrahedron();
+    struct Bad {
+        VertexAttribute attribute;
+        std::string expected;
+    };
+    const Bad cases[] = {
+        {{"thickness", Eigen::MatrixXd::Zero(3, 1)},
+         "write_mesh: attribute 1 'thickness' has 3 rows, but the mesh has 4 vertices"},
+        {{"", Eigen::MatrixXd::Zero(4, 1)}, "write_mesh: attribute 1 has no name"},
+        {{"empty", Eigen::MatrixXd::Zero(4, 0)}, "write_mesh: attribute 1 'empty' has no columns"},
+    };
+    for (const Bad& bad : cases) {
+        const std::vector<VertexAttribute> attributes = {{"ok", Eigen::MatrixXd::Ones(4, 2)},
+                                                         bad.attribute};
+        for (const MeshFormat format : {MeshFormat::off, MeshFormat::ply, MeshFormat::vtk}) {
+            try {
+                (void)write_mesh_to_memory(mesh, attributes, format);
+                ADD_FAILURE() << "written: " << bad.expected;
+            } catch (const InvalidArgumentError& e) {
+                EXPECT_EQ(std::string(e.what()), bad.expected);
+            }
+        }
+        const test::TempDir dir;
+        EXPECT_THROW(write_mesh(dir / "m.ply", mesh, attributes), InvalidArgumentError);
+        EXPECT_FALSE(std::filesystem::exists(dir / "m.ply"));
     }
 }
 

@@ -116,8 +116,36 @@ LoadedMesh read_mesh(const std::filesystem::path& path) {
     return read_mesh_from_memory(bytes, format, path.string());
 }
 
+bool format_carries_attributes(MeshFormat format) {
+    return format == MeshFormat::ply || format == MeshFormat::vtk;
+}
+
 std::string write_mesh_to_memory(const TriMesh& mesh, MeshFormat format,
                                  const WriteOptions& options) {
+    return write_mesh_to_memory(mesh, {}, format, options);
+}
+
+std::string write_mesh_to_memory(const TriMesh& mesh,
+                                 const std::vector<VertexAttribute>& attributes, MeshFormat format,
+                                 const WriteOptions& options) {
+    // Checked for every format, so that a caller's mistake does not hide behind a format that
+    // happens to drop attributes.
+    for (std::size_t a = 0; a < attributes.size(); ++a) {
+        const VertexAttribute& attribute = attributes[a];
+        const std::string which = "attribute " + std::to_string(a) +
+                                  (attribute.name.empty() ? "" : " '" + attribute.name + "'");
+        if (attribute.name.empty()) {
+            throw InvalidArgumentError("write_mesh: " + which + " has no name");
+        }
+        if (attribute.values.cols() < 1) {
+            throw InvalidArgumentError("write_mesh: " + which + " has no columns");
+        }
+        if (attribute.values.rows() != mesh.num_vertices()) {
+            throw InvalidArgumentError(
+                "write_mesh: " + which + " has " + std::to_string(attribute.values.rows()) +
+                " rows, but the mesh has " + std::to_string(mesh.num_vertices()) + " vertices");
+        }
+    }
     // Every writer may then read positions through the faces.
     for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
         for (int k = 0; k < 3; ++k) {
@@ -136,11 +164,11 @@ std::string write_mesh_to_memory(const TriMesh& mesh, MeshFormat format,
         case MeshFormat::mni_obj:
             return write_mni_obj(mesh, options);
         case MeshFormat::ply:
-            return write_ply(mesh, options);
+            return write_ply(mesh, attributes, options);
         case MeshFormat::stl:
             return write_stl(mesh, options);
         case MeshFormat::vtk:
-            return write_vtk(mesh, options);
+            return write_vtk(mesh, attributes, options);
         case MeshFormat::gifti:
             return write_gifti(mesh, options);
         case MeshFormat::freesurfer:
@@ -153,6 +181,11 @@ std::string write_mesh_to_memory(const TriMesh& mesh, MeshFormat format,
 
 void write_mesh(const std::filesystem::path& path, const TriMesh& mesh,
                 const WriteOptions& options) {
+    write_mesh(path, mesh, {}, options);
+}
+
+void write_mesh(const std::filesystem::path& path, const TriMesh& mesh,
+                const std::vector<VertexAttribute>& attributes, const WriteOptions& options) {
     const MeshFormat format = format_from_path(path);
     if (ends_with(lower(path.filename().string()), ".gz")) {
         throw IoError("write_mesh: " + path.string() +
@@ -160,7 +193,7 @@ void write_mesh(const std::filesystem::path& path, const TriMesh& mesh,
     }
     std::string bytes;
     try {
-        bytes = write_mesh_to_memory(mesh, format, options);
+        bytes = write_mesh_to_memory(mesh, attributes, format, options);
     } catch (const IoError& e) {
         throw IoError(std::string(e.what()) + " (writing " + path.string() + ")");
     }

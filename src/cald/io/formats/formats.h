@@ -5,6 +5,7 @@
 
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "cald/io/mesh_io.h"
 
@@ -22,13 +23,17 @@ std::string write_mni_obj(const TriMesh& mesh, const WriteOptions& options);
 bool looks_like_mni_obj(std::string_view bytes);
 
 LoadedMesh read_ply(std::string_view bytes, std::string_view source);
-std::string write_ply(const TriMesh& mesh, const WriteOptions& options);
+/// \pre every attribute has a name, at least one column and one row per vertex
+std::string write_ply(const TriMesh& mesh, const std::vector<VertexAttribute>& attributes,
+                      const WriteOptions& options);
 
 LoadedMesh read_stl(std::string_view bytes, std::string_view source);
 std::string write_stl(const TriMesh& mesh, const WriteOptions& options);
 
 LoadedMesh read_vtk(std::string_view bytes, std::string_view source);
-std::string write_vtk(const TriMesh& mesh, const WriteOptions& options);
+/// \pre as write_ply
+std::string write_vtk(const TriMesh& mesh, const std::vector<VertexAttribute>& attributes,
+                      const WriteOptions& options);
 
 LoadedMesh read_gifti(std::string_view bytes, std::string_view source);
 std::string write_gifti(const TriMesh& mesh, const WriteOptions& options);

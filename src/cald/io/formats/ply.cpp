@@ -1,11 +1,15 @@
 // Stanford PLY (Turk 1994, "The PLY Polygon File Format"): an ASCII header of elements and
 // their properties, ended by "end_header", then the elements in order as ASCII text or as
-// binary values in either byte order. The vertex element gives x, y, z (any numeric type; other
-// properties are skipped); the face element gives a list "vertex_indices" (or "vertex_index");
-// a "tristrips" element (lists with -1 restarts, orientation alternating along a strip) is
-// turned into triangles; every other element is skipped.
+// binary values in either byte order. The vertex element gives x, y, z (any numeric type) and,
+// in its other scalar properties, the vertex attributes (grouped as mesh_io.h says: the names
+// red/green/blue, nx/ny/nz and s/t are the conventions of the Stanford, VCG/MeshLab and Blender
+// writers); the face element gives a list "vertex_indices" (or "vertex_index"); a "tristrips"
+// element (lists with -1 restarts, orientation alternating along a strip) is turned into
+// triangles; every other element is skipped.
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <limits>
 #include <optional>
 #include <type_traits>
@@ -228,7 +232,7 @@ PlyHeader read_header(std::string_view bytes, const Place& place) {
                 property.name = words[4];
                 if (!is_integer(property.count_type)) {
                     fail_at_line(place, line,
-                                 "list '" + property.name + "' has count type " +
+                                 "list '" + shown_token(property.name) + "' has count type " +
                                      std::string(words[2]) + "; expected an integer type");
                 }
             } else {
@@ -236,7 +240,12 @@ PlyHeader read_header(std::string_view bytes, const Place& place) {
                 property.type = type_of(words[1]);
                 property.name = words[2];
             }
-            property.name = shown_token(property.name);
+            // Names become attribute names, so a printable one is kept whole (shown_token would
+            // shorten it); messages show it through shown_token.
+            const bool printable =
+                std::all_of(property.name.begin(), property.name.end(),
+                            [](char c) { return c > ' ' && static_cast<unsigned char>(c) < 0x7F; });
+            if (!printable) property.name = shown_token(property.name);
             header.elements.back().properties.push_back(std::move(property));
         } else {
             fail_at_line(place, line,
@@ -386,6 +395,94 @@ const PlyProperty* find_property(const PlyElement& element, std::string_view nam
     return nullptr;
 }
 
+/// An attribute as PLY properties: its name and the properties that hold its columns.
+struct PropertyGroup {
+    std::string name;
+    std::vector<std::size_t> members;  ///< indices into the names grouped, in column order
+};
+
+/// The conventional multi-column vertex properties. A group of the same name counts once.
+struct KnownGroup {
+    std::string_view name;
+    std::array<std::string_view, 3> required;  ///< empty entries unused
+    std::string_view optional;
+};
+constexpr KnownGroup known_groups[] = {
+    {"color", {"red", "green", "blue"}, "alpha"},
+    {"normal", {"nx", "ny", "nz"}, ""},
+    {"texcoord", {"s", "t", ""}, ""},
+    {"texcoord", {"u", "v", ""}, ""},
+    {"texcoord", {"texture_u", "texture_v", ""}, ""},
+    {"texcoord", {"texture_s", "texture_t", ""}, ""},
+};
+
+/// How vertex properties (other than x, y, z, lists and repeats; names unique) become
+/// attributes, ordered by their first property. The reader uses it to read, the writer to check
+/// that what it writes reads back as the attributes it was given.
+std::vector<PropertyGroup> group_properties(const std::vector<std::string>& names) {
+    std::vector<bool> used(names.size(), false);
+    std::vector<PropertyGroup> groups;
+    const auto find = [&](std::string_view name) -> std::optional<std::size_t> {
+        for (std::size_t i = 0; i < names.size(); ++i) {
+            if (names[i] == name) return i;
+        }
+        return std::nullopt;
+    };
+    // A group may not take the name of a property, or two attributes would share it.
+    const auto name_free = [&](std::string_view name) {
+        return !find(name) && std::none_of(groups.begin(), groups.end(),
+                                           [&](const PropertyGroup& g) { return g.name == name; });
+    };
+    for (const KnownGroup& known : known_groups) {
+        if (!name_free(known.name)) continue;
+        PropertyGroup group{std::string(known.name), {}};
+        bool complete = true;
+        for (const std::string_view member : known.required) {
+            if (member.empty()) continue;
+            const auto at = find(member);
+            if (!at || used[*at]) {
+                complete = false;
+                break;
+            }
+            group.members.push_back(*at);
+        }
+        if (!complete) continue;
+        if (const auto at = find(known.optional); !known.optional.empty() && at && !used[*at]) {
+            group.members.push_back(*at);
+        }
+        for (const std::size_t m : group.members) used[m] = true;
+        groups.push_back(std::move(group));
+    }
+    // NAME_0, NAME_1, ... in a row: how the writer stores a k-column attribute.
+    for (std::size_t i = 0; i < names.size(); ++i) {
+        const std::string& first = names[i];
+        if (used[i] || first.size() < 3 || !first.ends_with("_0")) continue;
+        const std::string stem = first.substr(0, first.size() - 2);
+        std::size_t end = i + 1;
+        while (end < names.size() && !used[end] &&
+               names[end] == stem + "_" + std::to_string(end - i)) {
+            ++end;
+        }
+        if (end - i < 2 || !name_free(stem)) continue;
+        PropertyGroup group{stem, {}};
+        for (std::size_t m = i; m < end; ++m) {
+            group.members.push_back(m);
+            used[m] = true;
+        }
+        groups.push_back(std::move(group));
+    }
+    for (std::size_t i = 0; i < names.size(); ++i) {
+        if (!used[i]) groups.push_back(PropertyGroup{names[i], {i}});
+    }
+    const auto first = [](const PropertyGroup& g) {
+        return *std::min_element(g.members.begin(), g.members.end());
+    };
+    std::stable_sort(
+        groups.begin(), groups.end(),
+        [&](const PropertyGroup& a, const PropertyGroup& b) { return first(a) < first(b); });
+    return groups;
+}
+
 /// The index list of a face or tristrips element, checked to be a list of integers.
 std::size_t index_list(const PlyElement& element, const Place& place) {
     for (std::size_t i = 0; i < element.properties.size(); ++i) {
@@ -427,14 +524,40 @@ class PlyReader {
         }
     }
 
+    /// The attributes read, each with one row per vertex.
+    std::vector<VertexAttribute> take_attributes() {
+        std::vector<VertexAttribute> out;
+        for (std::size_t a = 0; a < attribute_names_.size(); ++a) {
+            const std::size_t k = attribute_columns_[a];
+            const std::size_t rows = attribute_values_[a].size() / k;
+            VertexAttribute attribute{attribute_names_[a], Eigen::MatrixXd(rows, k)};
+            for (std::size_t v = 0; v < rows; ++v) {
+                for (std::size_t c = 0; c < k; ++c) {
+                    attribute.values(static_cast<Eigen::Index>(v), static_cast<Eigen::Index>(c)) =
+                        attribute_values_[a][v * k + c];
+                }
+            }
+            attribute_values_[a] = {};
+            out.push_back(std::move(attribute));
+        }
+        return out;
+    }
+
     std::size_t strip_triangles = 0;
     std::size_t degenerate_strip_triangles = 0;
     std::vector<std::string> skipped;
+    std::vector<std::string> notes;
 
   private:
     template <class Values>
     void read_vertices(Values& in, const PlyElement& element) {
-        int slot[3] = {-1, -1, -1};
+        // What each property becomes: a coordinate, a column of an attribute, or nothing.
+        struct Slot {
+            int axis = -1;
+            int attribute = -1;
+            std::size_t column = 0;
+        };
+        std::vector<Slot> slots(element.properties.size());
         const char* axes[3] = {"x", "y", "z"};
         for (int k = 0; k < 3; ++k) {
             const PlyProperty* p = find_property(element, axes[k]);
@@ -447,23 +570,68 @@ class PlyReader {
                              std::string("property '") + axes[k] +
                                  "' of element 'vertex' is a list; expected a number");
             }
-            slot[k] = static_cast<int>(p - element.properties.data());
+            slots[static_cast<std::size_t>(p - element.properties.data())].axis = k;
+        }
+        std::vector<std::string> names;
+        std::vector<std::size_t> property_of;  // of each name
+        std::string lists;
+        std::string repeats;
+        for (std::size_t i = 0; i < element.properties.size(); ++i) {
+            const PlyProperty& p = element.properties[i];
+            if (slots[i].axis >= 0) continue;
+            if (p.list) {
+                lists += " " + quoted_token(p.name);
+                continue;
+            }
+            const bool repeated = std::any_of(
+                element.properties.begin(), element.properties.begin() + static_cast<long>(i),
+                [&](const PlyProperty& q) { return q.name == p.name; });
+            if (repeated) {
+                repeats += " " + quoted_token(p.name);
+                continue;
+            }
+            names.push_back(p.name);
+            property_of.push_back(i);
+        }
+        if (!lists.empty()) {
+            notes.push_back("vertex list properties skipped (a list is not a per-vertex value):" +
+                            lists);
+        }
+        if (!repeats.empty()) {
+            notes.push_back("vertex properties declared more than once; the repeats skipped:" +
+                            repeats);
+        }
+        const std::vector<PropertyGroup> groups = group_properties(names);
+        attribute_names_.clear();
+        attribute_values_.assign(groups.size(), {});
+        attribute_columns_.clear();
+        for (std::size_t a = 0; a < groups.size(); ++a) {
+            attribute_names_.push_back(groups[a].name);
+            attribute_columns_.push_back(groups[a].members.size());
+            for (std::size_t c = 0; c < groups[a].members.size(); ++c) {
+                Slot& slot = slots[property_of[groups[a].members[c]]];
+                slot.attribute = static_cast<int>(a);
+                slot.column = c;
+            }
         }
         for (std::size_t v = 0; v < element.count; ++v) {
             in.start_item(element, v);
+            // Grown a row at a time, as the values arrive, so a lying count costs no memory.
+            for (std::size_t a = 0; a < groups.size(); ++a) {
+                attribute_values_[a].resize((v + 1) * attribute_columns_[a], 0.0);
+            }
             double xyz[3] = {0.0, 0.0, 0.0};
             for (std::size_t i = 0; i < element.properties.size(); ++i) {
                 const PlyProperty& p = element.properties[i];
+                const Slot& slot = slots[i];
                 if (p.list) {
                     skip_list(in, p, element, v);
-                    continue;
-                }
-                int axis = -1;
-                for (int k = 0; k < 3; ++k) {
-                    if (slot[k] == static_cast<int>(i)) axis = k;
-                }
-                if (axis >= 0) {
-                    xyz[axis] = in.real(p.type, "a vertex coordinate");
+                } else if (slot.axis >= 0) {
+                    xyz[slot.axis] = in.real(p.type, "a vertex coordinate");
+                } else if (slot.attribute >= 0) {
+                    const auto a = static_cast<std::size_t>(slot.attribute);
+                    attribute_values_[a][v * attribute_columns_[a] + slot.column] =
+                        in.real(p.type, "a vertex attribute value");
                 } else {
                     in.skip(p.type, "a vertex property");
                 }
@@ -553,8 +721,8 @@ class PlyReader {
         const std::size_t at = in.mark();
         const long long n = in.integer(p.count_type, "a list count");
         if (n < 0) {
-            in.fail_at(at, "the list '" + p.name + "' of '" + element.name + "' item " +
-                               std::to_string(item) + " has a negative length (" +
+            in.fail_at(at, "the list '" + shown_token(p.name) + "' of '" + element.name +
+                               "' item " + std::to_string(item) + " has a negative length (" +
                                std::to_string(n) + ")");
         }
         return static_cast<std::size_t>(n);
@@ -597,6 +765,9 @@ class PlyReader {
     Place place_;
     MeshBuilder& builder_;
     bool vertices_read_ = false;
+    std::vector<std::string> attribute_names_;
+    std::vector<std::size_t> attribute_columns_;
+    std::vector<std::vector<double>> attribute_values_;  ///< row-major, #V by columns
 };
 
 }  // namespace
@@ -652,6 +823,7 @@ LoadedMesh read_ply(std::string_view bytes, std::string_view source) {
     }
 
     ReadInfo& info = builder.info();
+    info.notes.insert(info.notes.end(), reader.notes.begin(), reader.notes.end());
     if (reader.strip_triangles > 0 || reader.degenerate_strip_triangles > 0) {
         info.notes.push_back(std::to_string(reader.strip_triangles) +
                              " triangles were taken from triangle strips (" +
@@ -663,22 +835,165 @@ LoadedMesh read_ply(std::string_view bytes, std::string_view source) {
         for (const auto& s : reader.skipped) note += " " + s;
         info.notes.push_back(note);
     }
-    return std::move(builder).finish();
+    LoadedMesh loaded = std::move(builder).finish();
+    loaded.attributes = reader.take_attributes();
+    return loaded;
 }
 
-std::string write_ply(const TriMesh& mesh, const WriteOptions& options) {
+namespace {
+
+/// How one attribute is written: its properties, one a column, and their type.
+struct PlyColumns {
+    std::vector<std::string> names;
+    PlyType type = PlyType::float64;
+};
+
+bool all_of_values(const Eigen::MatrixXd& values, bool (*test)(double)) {
+    return std::all_of(values.data(), values.data() + values.size(), test);
+}
+
+PlyColumns columns_of(const VertexAttribute& attribute) {
+    PlyColumns out;
+    const auto k = static_cast<std::size_t>(attribute.values.cols());
+    if (attribute.name == "color" && (k == 3 || k == 4)) {
+        out.names = {"red", "green", "blue"};
+        if (k == 4) out.names.push_back("alpha");
+    } else if (attribute.name == "normal" && k == 3) {
+        out.names = {"nx", "ny", "nz"};
+    } else if (attribute.name == "texcoord" && k == 2) {
+        out.names = {"s", "t"};
+    } else if (k == 1) {
+        out.names = {attribute.name};
+    } else {
+        for (std::size_t c = 0; c < k; ++c) {
+            out.names.push_back(attribute.name + "_" + std::to_string(c));
+        }
+    }
+    // The narrowest type that holds every value exactly, so that reading gives them back.
+    const auto is_byte = [](double v) { return v >= 0.0 && v <= 255.0 && v == std::floor(v); };
+    const auto is_float = [](double v) {
+        return !std::isfinite(v) || (std::abs(v) <= std::numeric_limits<float>::max() &&
+                                     static_cast<double>(static_cast<float>(v)) == v);
+    };
+    if (out.names[0] == "red" && all_of_values(attribute.values, is_byte)) {
+        out.type = PlyType::uint8;
+    } else if (all_of_values(attribute.values, is_float)) {
+        out.type = PlyType::float32;
+    } else {
+        out.type = PlyType::float64;
+    }
+    return out;
+}
+
+/// Fails unless the reader groups the properties back into exactly these attributes.
+void check_readable(const std::vector<VertexAttribute>& attributes,
+                    const std::vector<PlyColumns>& columns) {
+    std::vector<std::string> names;
+    std::vector<std::size_t> first;  // property of each attribute's first column
+    for (std::size_t a = 0; a < attributes.size(); ++a) {
+        const std::string& attribute = attributes[a].name;
+        first.push_back(names.size());
+        for (const std::string& name : columns[a].names) {
+            const bool token = !name.empty() && std::all_of(name.begin(), name.end(), [](char c) {
+                return c > ' ' && c < 0x7F;
+            });
+            if (!token) {
+                throw IoError("write_ply: attribute '" + attribute +
+                              "': a PLY property name is printable ASCII without white space");
+            }
+            if (name == "x" || name == "y" || name == "z" ||
+                std::find(names.begin(), names.end(), name) != names.end()) {
+                throw IoError("write_ply: attribute '" + attribute + "' needs the property '" +
+                              name + "', which another attribute or the position already has");
+            }
+            names.push_back(name);
+        }
+    }
+    const std::vector<PropertyGroup> groups = group_properties(names);
+    for (std::size_t a = 0; a < attributes.size(); ++a) {
+        std::vector<std::size_t> expected(columns[a].names.size());
+        for (std::size_t c = 0; c < expected.size(); ++c) expected[c] = first[a] + c;
+        const bool same = a < groups.size() && groups[a].name == attributes[a].name &&
+                          groups[a].members == expected;
+        if (same) continue;
+        const auto columns_text = [](std::size_t n) {
+            return std::to_string(n) + (n == 1 ? " column" : " columns");
+        };
+        std::string read_as = "another grouping";
+        for (const PropertyGroup& g : groups) {
+            if (std::find(g.members.begin(), g.members.end(), first[a]) != g.members.end()) {
+                read_as = "attribute '" + g.name + "' (" + columns_text(g.members.size()) + ")";
+            }
+        }
+        throw IoError("write_ply: attribute '" + attributes[a].name + "' (" +
+                      columns_text(expected.size()) + ") would read back as " + read_as +
+                      "; rename it");
+    }
+}
+
+void append_ply_value(std::string& out, double value, PlyType type, bool binary) {
+    if (!binary) {
+        out +=
+            type == PlyType::uint8 ? std::to_string(static_cast<int>(value)) : format_double(value);
+        return;
+    }
+    switch (type) {
+        case PlyType::uint8:
+            append_binary(out, static_cast<std::uint8_t>(value), std::endian::little);
+            return;
+        case PlyType::float32:
+            append_binary(out, static_cast<float>(value), std::endian::little);
+            return;
+        default:
+            append_binary(out, value, std::endian::little);
+            return;
+    }
+}
+
+}  // namespace
+
+std::string write_ply(const TriMesh& mesh, const std::vector<VertexAttribute>& attributes,
+                      const WriteOptions& options) {
+    std::vector<PlyColumns> columns;
+    for (const VertexAttribute& attribute : attributes) columns.push_back(columns_of(attribute));
+    check_readable(attributes, columns);
+
     const auto nv = static_cast<std::size_t>(mesh.num_vertices());
     const auto nf = static_cast<std::size_t>(mesh.num_faces());
     std::string out = std::string("ply\nformat ") +
                       (options.binary ? "binary_little_endian" : "ascii") +
                       " 1.0\ncomment written by cald\nelement vertex " + std::to_string(nv) +
-                      "\nproperty double x\nproperty double y\nproperty double z\nelement face " +
-                      std::to_string(nf) + "\nproperty list uchar int vertex_indices\nend_header\n";
-    if (options.binary) {
-        out.reserve(out.size() + nv * 24 + nf * 13);
-        for (Eigen::Index v = 0; v < mesh.num_vertices(); ++v) {
-            for (int k = 0; k < 3; ++k) append_binary(out, mesh.V(v, k), std::endian::little);
+                      "\nproperty double x\nproperty double y\nproperty double z\n";
+    std::size_t row_bytes = 24;
+    for (const PlyColumns& c : columns) {
+        for (const std::string& name : c.names) {
+            out += "property " + std::string(type_name(c.type)) + " " + name + "\n";
+            row_bytes += type_size(c.type);
         }
+    }
+    out += "element face " + std::to_string(nf) +
+           "\nproperty list uchar int vertex_indices\nend_header\n";
+    const bool binary = options.binary;
+    out.reserve(out.size() + nv * (binary ? row_bytes : 3 * row_bytes) + nf * 13);
+    for (Eigen::Index v = 0; v < mesh.num_vertices(); ++v) {
+        for (int k = 0; k < 3; ++k) {
+            if (binary) {
+                append_binary(out, mesh.V(v, k), std::endian::little);
+            } else {
+                if (k > 0) out += ' ';
+                out += format_double(mesh.V(v, k));
+            }
+        }
+        for (std::size_t a = 0; a < attributes.size(); ++a) {
+            const Eigen::MatrixXd& values = attributes[a].values;
+            for (Eigen::Index c = 0; c < values.cols(); ++c) {
+                if (!binary) out += ' ';
+                append_ply_value(out, values(v, c), columns[a].type, binary);
+            }
+        }
+        if (!binary) out += '\n';
+    }
+    if (binary) {
         for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
             append_binary(out, std::uint8_t{3}, std::endian::little);
             for (int k = 0; k < 3; ++k) {
@@ -687,7 +1002,6 @@ std::string write_ply(const TriMesh& mesh, const WriteOptions& options) {
         }
         return out;
     }
-    append_vertex_lines(out, mesh.V, "");
     append_triangle_lines(out, mesh.F, "3 ", 0);
     return out;
 }

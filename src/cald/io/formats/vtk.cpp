@@ -8,8 +8,18 @@
 //     before 5.0:  "n size", then n cells "k i0 .. i(k-1)" (size values in all, int32)
 //     5.0 and on:  "nOffsets nConn", then "OFFSETS type" nOffsets values and
 //                  "CONNECTIVITY type" nConn values
-//   POINT_DATA / CELL_DATA ...        attributes, not needed here: reading stops
-// FIELD blocks and METADATA blocks (VTK 9) are skipped wherever they appear.
+//   POINT_DATA n                      per-point arrays, each "KEYWORD name ..." then its values:
+//     SCALARS name type [k]  LOOKUP_TABLE table    k = 1..4 values a point
+//     COLOR_SCALARS name k                         ASCII floats in [0, 1], binary uchar
+//     VECTORS | NORMALS name type                  3 values a point
+//     TEXTURE_COORDINATES name dim type            dim = 1..3
+//     TENSORS | TENSORS6 name type                 9 or 6 values a point
+//     FIELD name nArrays, per array "name k nTuples type" and its values
+//     LOOKUP_TABLE name size                       size RGBA colours (skipped)
+//     GLOBAL_IDS | PEDIGREE_IDS | EDGE_FLAGS name type   identifiers (skipped)
+//   CELL_DATA n                       the same for cells, parsed and skipped
+// Names are tokens with %XX escapes (vtkDataWriter::EncodeString). FIELD blocks outside
+// POINT_DATA and METADATA blocks (VTK 9) are skipped wherever they appear.
 //
 // Based on: "VTK File Formats" (VTK User's Guide, legacy format section) and VTK's
 // vtkDataReader / vtkPolyDataReader, whose strip decomposition (vtkTriangleStrip) is followed.
@@ -85,6 +95,49 @@ std::optional<CellKind> cell_kind(std::string_view keyword) {
     return std::nullopt;
 }
 
+int hex_digit(char c) {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+    return -1;
+}
+
+/// A name as vtkDataReader::DecodeString reads it: "%XX" is the byte of hex XX.
+std::string decode_name(std::string_view token) {
+    std::string out;
+    for (std::size_t i = 0; i < token.size(); ++i) {
+        if (token[i] == '%' && i + 2 < token.size() && hex_digit(token[i + 1]) >= 0 &&
+            hex_digit(token[i + 2]) >= 0) {
+            out += static_cast<char>(hex_digit(token[i + 1]) * 16 + hex_digit(token[i + 2]));
+            i += 2;
+        } else {
+            out += token[i];
+        }
+    }
+    return out;
+}
+
+/// A name as one token, the way vtkDataWriter::EncodeString writes it: space, '%' and bytes
+/// outside printable ASCII as "%XX". A FIELD array named like a keyword the reader acts on has
+/// its first byte escaped too, so it reads back as a name.
+std::string encode_name(std::string_view name, bool field_array) {
+    static constexpr char hex[] = "0123456789ABCDEF";
+    std::string out;
+    for (std::size_t i = 0; i < name.size(); ++i) {
+        const auto c = static_cast<unsigned char>(name[i]);
+        const bool keyword =
+            field_array && i == 0 && (iequals(name, "NULL_ARRAY") || iequals(name, "METADATA"));
+        if (c <= ' ' || c >= 0x7F || c == '%' || keyword) {
+            out += '%';
+            out += hex[c >> 4];
+            out += hex[c & 15];
+        } else {
+            out += static_cast<char>(c);
+        }
+    }
+    return out;
+}
+
 class VtkReader {
   public:
     VtkReader(std::string_view bytes, std::string_view source)
@@ -95,30 +148,44 @@ class VtkReader {
 
     LoadedMesh read() && {
         read_header();
-        for (;;) {
-            const std::string_view keyword = next_keyword();
-            if (keyword.empty()) break;
+        std::string_view keyword = next_keyword();
+        while (!keyword.empty()) {
+            if (iequals(keyword, "POINT_DATA") || iequals(keyword, "CELL_DATA")) {
+                keyword = read_data(keyword);  // the keyword after the section
+                continue;
+            }
             if (iequals(keyword, "POINTS")) {
                 if (have_points_) fail("a second POINTS section; a POLYDATA has one");
                 read_points();
             } else if (const auto kind = cell_kind(keyword)) {
                 read_cells(*kind, keyword);
             } else if (iequals(keyword, "FIELD")) {
-                skip_field();
-            } else if (iequals(keyword, "POINT_DATA") || iequals(keyword, "CELL_DATA")) {
-                builder_.info().notes.push_back(
-                    "point and cell attributes (" + std::string(keyword) +
-                    " and after) were not read; only the surface is needed");
-                break;
+                read_field(nullptr);
             } else {
                 fail(
                     "expected POINTS, POLYGONS, TRIANGLE_STRIPS, VERTICES, LINES, POINT_DATA, "
                     "CELL_DATA or FIELD, found " +
                     quoted_token(keyword));
             }
+            keyword = next_keyword();
         }
         if (!have_points_) {
             fail("file ends without a POINTS section; expected 'POINTS n type' and the points");
+        }
+        if (have_point_data_ && point_data_count_ != points_) {
+            fail_at(point_data_where_, "POINT_DATA says " + std::to_string(point_data_count_) +
+                                           " values, but POINTS says " + std::to_string(points_) +
+                                           " points");
+        }
+        if (!skipped_arrays_.empty()) {
+            std::string note = "POINT_DATA entries skipped (not values to interpolate):";
+            for (const std::string& s : skipped_arrays_) note += " " + s;
+            builder_.info().notes.push_back(note);
+        }
+        if (have_cell_data_) {
+            builder_.info().notes.push_back("CELL_DATA skipped (" + std::to_string(cell_arrays_) +
+                                            (cell_arrays_ == 1 ? " array" : " arrays") +
+                                            "): per-cell values are not vertex attributes");
         }
         if (skipped_vertex_cells_ > 0 || skipped_line_cells_ > 0) {
             builder_.info().notes.push_back(
@@ -130,7 +197,9 @@ class VtkReader {
                                             " triangle strips were split into " +
                                             std::to_string(strip_triangles_) + " triangles");
         }
-        return std::move(builder_).finish();
+        LoadedMesh loaded = std::move(builder_).finish();
+        loaded.attributes = std::move(attributes_);
+        return loaded;
     }
 
   private:
@@ -537,48 +606,285 @@ class VtkReader {
         }
     }
 
+    /// What a POINT_DATA or CELL_DATA section is reading into.
+    struct DataSection {
+        std::string_view keyword;  ///< POINT_DATA or CELL_DATA
+        std::size_t count = 0;     ///< values (tuples) each array has
+        bool keep = false;         ///< point data are kept as attributes, cell data skipped
+    };
+
+    [[nodiscard]] std::size_t where() const { return binary_ ? in_.offset() : in_.line(); }
+
+    /// Reads a POINT_DATA or CELL_DATA section up to the first keyword that is not one of its
+    /// arrays, and returns that keyword (empty at the end of the file).
+    std::string_view read_data(std::string_view keyword) {
+        const bool points = iequals(keyword, "POINT_DATA");
+        bool& seen = points ? have_point_data_ : have_cell_data_;
+        if (seen) fail("a second " + std::string(keyword) + " section");
+        seen = true;
+        const std::size_t at = where();
+        // Not bounded by the bytes left, as other counts are: a section may hold no arrays.
+        // Each array checks that its values fit before anything is allocated.
+        const std::string_view count_token = in_.expect("the value count");
+        long long value = 0;
+        if (!parse_integer(count_token, value) || value < 0) {
+            fail(std::string(keyword) + ": expected the value count (an integer >= 0), found " +
+                 quoted_token(count_token));
+        }
+        const auto count = static_cast<std::size_t>(value);
+        if (points) {
+            if (have_points_ && count != points_) {
+                fail(std::string(keyword) + " says " + std::to_string(count) +
+                     " values, but POINTS says " + std::to_string(points_) + " points");
+            }
+            point_data_count_ = count;
+            point_data_where_ = at;
+        }
+        const DataSection section{keyword, count, points};
+        for (;;) {
+            const std::string_view token = next_keyword();
+            if (token.empty() || iequals(token, "POINTS") || cell_kind(token) ||
+                iequals(token, "POINT_DATA") || iequals(token, "CELL_DATA")) {
+                return token;
+            }
+            if (iequals(token, "SCALARS")) {
+                read_scalars(section);
+            } else if (iequals(token, "COLOR_SCALARS")) {
+                read_color_scalars(section);
+            } else if (iequals(token, "VECTORS") || iequals(token, "NORMALS")) {
+                read_array(section, token, 3);
+            } else if (iequals(token, "TENSORS")) {
+                read_array(section, token, 9);
+            } else if (iequals(token, "TENSORS6")) {
+                read_array(section, token, 6);
+            } else if (iequals(token, "TEXTURE_COORDINATES")) {
+                read_texture_coordinates(section);
+            } else if (iequals(token, "FIELD")) {
+                read_field(&section);
+            } else if (iequals(token, "LOOKUP_TABLE")) {
+                skip_lookup_table(section);
+            } else if (iequals(token, "GLOBAL_IDS") || iequals(token, "PEDIGREE_IDS") ||
+                       iequals(token, "EDGE_FLAGS")) {
+                // Identifiers of the input's points: meaningless once points are resampled.
+                const std::string what = std::string(token) + " " + quoted_token(read_name());
+                read_values(read_type(what), section.count, what, nullptr);
+                if (section.keep) skipped_arrays_.push_back(what);
+            } else {
+                fail(std::string(keyword) +
+                     ": expected SCALARS, COLOR_SCALARS, VECTORS, NORMALS, TEXTURE_COORDINATES, "
+                     "TENSORS, FIELD, LOOKUP_TABLE, GLOBAL_IDS, PEDIGREE_IDS or CELL_DATA, found " +
+                     quoted_token(token));
+            }
+        }
+    }
+
+    std::string read_name() { return decode_name(in_.expect("the array name")); }
+
+    /// A component count after a keyword, in [low, high].
+    std::size_t read_components(const std::string& what, std::size_t low, std::size_t high) {
+        const std::string_view token = in_.expect("a component count");
+        long long value = 0;
+        if (!parse_integer(token, value) || value < static_cast<long long>(low) ||
+            value > static_cast<long long>(high)) {
+            fail(what + ": expected a component count from " + std::to_string(low) + " to " +
+                 std::to_string(high) + ", found " + quoted_token(token));
+        }
+        return static_cast<std::size_t>(value);
+    }
+
+    /// "SCALARS name type [k]", then "LOOKUP_TABLE table", then k values a point.
+    void read_scalars(const DataSection& section) {
+        const std::string name = read_name();
+        const std::string what = "SCALARS " + quoted_token(name);
+        const DataType type = read_type(what);
+        std::size_t components = 1;
+        std::string_view token = in_.expect("LOOKUP_TABLE");
+        if (!iequals(token, "LOOKUP_TABLE")) {
+            long long value = 0;
+            if (!parse_integer(token, value) || value < 1 || value > 4) {
+                fail(what + ": expected a component count from 1 to 4 or LOOKUP_TABLE, found " +
+                     quoted_token(token));
+            }
+            components = static_cast<std::size_t>(value);
+            token = in_.expect("LOOKUP_TABLE");
+            if (!iequals(token, "LOOKUP_TABLE")) {
+                fail(what + ": expected LOOKUP_TABLE (e.g. 'LOOKUP_TABLE default'), found " +
+                     quoted_token(token));
+            }
+        }
+        in_.expect("the lookup table name");
+        read_attribute(section, name, what, type, components);
+    }
+
+    /// "COLOR_SCALARS name k": ASCII floats in [0, 1], binary bytes (read as byte / 255).
+    void read_color_scalars(const DataSection& section) {
+        const std::string name = read_name();
+        const std::string what = "COLOR_SCALARS " + quoted_token(name);
+        const std::size_t components = read_components(what, 1, 4);
+        constexpr DataType bytes{Scalar::u8, 1};
+        read_attribute(section, name, what, binary_ ? bytes : DataType{Scalar::f32, 4}, components,
+                       binary_ ? 1.0 / 255.0 : 1.0);
+    }
+
+    /// "VECTORS name type", "NORMALS name type", "TENSORS name type", ...
+    void read_array(const DataSection& section, std::string_view keyword, std::size_t components) {
+        const std::string name = read_name();
+        const std::string what = std::string(keyword) + " " + quoted_token(name);
+        const DataType type = read_type(what);
+        read_attribute(section, name, what, type, components);
+    }
+
+    /// "TEXTURE_COORDINATES name dim type".
+    void read_texture_coordinates(const DataSection& section) {
+        const std::string name = read_name();
+        const std::string what = "TEXTURE_COORDINATES " + quoted_token(name);
+        const std::size_t components = read_components(what, 1, 3);
+        const DataType type = read_type(what);
+        read_attribute(section, name, what, type, components);
+    }
+
+    /// "LOOKUP_TABLE name size", then size RGBA colours: ASCII floats, binary bytes.
+    void skip_lookup_table(const DataSection& section) {
+        const std::string name = read_name();
+        const std::string what = "LOOKUP_TABLE " + quoted_token(name);
+        const std::size_t size = read_count(what, "the colour count");
+        constexpr DataType bytes{Scalar::u8, 1};
+        read_values(binary_ ? bytes : DataType{Scalar::f32, 4}, 4 * size, what, nullptr);
+        if (section.keep) skipped_arrays_.push_back(what);
+    }
+
+    /// Reads section.count tuples of `components` values and keeps them as an attribute.
+    void read_attribute(const DataSection& section, const std::string& name,
+                        const std::string& what, DataType type, std::size_t components,
+                        double scale = 1.0) {
+        if (section.count != 0 &&
+            components > std::numeric_limits<std::size_t>::max() / section.count) {
+            fail(what + ": " + std::to_string(section.count) + " x " + std::to_string(components) +
+                 " values, more than the file holds");
+        }
+        const std::size_t count = section.count * components;
+        if (!section.keep) {
+            read_values(type, count, what, nullptr);
+            ++cell_arrays_;
+            return;
+        }
+        check_room(type, count, what);
+        using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+        RowMajor values(static_cast<Eigen::Index>(section.count),
+                        static_cast<Eigen::Index>(components));
+        read_values(type, count, what, values.data());
+        if (scale != 1.0) values *= scale;
+        attributes_.push_back(VertexAttribute{name, values});
+    }
+
+    /// Fails unless `count` values of `type` could stand in the rest of the file, so that a
+    /// lying count costs no memory.
+    void check_room(DataType type, std::size_t count, const std::string& what) const {
+        if (!binary_) {
+            // An ASCII value takes a character and a separator at least.
+            const std::size_t left = bytes_.size() - in_.offset();
+            if (count > left / 2 + 1) {
+                fail("file ends early: " + what + " says " + std::to_string(count) +
+                     " values, but " + std::to_string(left) + " bytes are left");
+            }
+            return;
+        }
+        // Binary values start on the next line; a bit takes an eighth of a byte.
+        const std::size_t end = bytes_.find('\n', in_.offset());
+        const std::size_t start = end == std::string_view::npos ? bytes_.size() : end + 1;
+        const std::size_t left = bytes_.size() - start;
+        const bool bits = type.scalar == Scalar::bit;
+        if (bits ? (count + 7) / 8 > left : count > left / type.size) {
+            fail_at_byte(
+                place_, start,
+                "file ends early: " + what + " says " + std::to_string(count) + " values (" +
+                    (bits ? "packed bits"
+                          : std::to_string(count) + " x " + std::to_string(type.size) + " bytes") +
+                    "), " + std::to_string(left) + " bytes left");
+        }
+    }
+
+    /// Reads `count` values of `type` into `out` (or nowhere if it is null): ASCII numbers, or
+    /// big-endian binary right after the current line (bits packed eight a byte, first in the
+    /// highest bit, as vtkBitArray has them).
+    void read_values(DataType type, std::size_t count, const std::string& what, double* out) {
+        check_room(type, count, what);
+        if (!binary_) {
+            for (std::size_t i = 0; i < count; ++i) {
+                const std::string_view token = in_.next();
+                if (token.empty()) {
+                    fail("file ends early: " + what + " says " + std::to_string(count) +
+                         " values, found " + std::to_string(i));
+                }
+                double value = 0.0;
+                if (!parse_double(token, value)) {
+                    fail(what + ": expected a number (value " + std::to_string(i) + " of " +
+                         std::to_string(count) + "), found " + quoted_token(token));
+                }
+                if (out) out[i] = value;
+            }
+            return;
+        }
+        if (type.scalar == Scalar::bit) {
+            constexpr DataType bytes{Scalar::u8, 1};
+            const std::size_t units = (count + 7) / 8;
+            Block block = begin_block(bytes, units, what, "bytes of bits");
+            for (std::size_t i = 0; i < units; ++i) {
+                const long long byte = block.integer("a byte of bits");
+                for (std::size_t b = 0; b < 8 && 8 * i + b < count; ++b) {
+                    if (out) out[8 * i + b] = static_cast<double>((byte >> (7 - b)) & 1);
+                }
+            }
+            block.end();
+            return;
+        }
+        Block block = begin_block(type, count, what, "values");
+        if (out) {
+            for (std::size_t i = 0; i < count; ++i) out[i] = block.real("a value");
+        } else {
+            block.skip_binary(count);
+        }
+        block.end();
+    }
+
     /// "FIELD name nArrays", then per array "name nComponents nTuples type" and its values.
-    void skip_field() {
+    /// In POINT_DATA the arrays are attributes; elsewhere (`section` null) they are skipped.
+    void read_field(const DataSection* section) {
         in_.expect("the FIELD name");
         const std::size_t arrays = read_count("FIELD", "the array count");
         for (std::size_t a = 0; a < arrays; ++a) {
-            const std::string_view name = next_keyword();
-            if (name.empty()) {
+            const std::string_view token = next_keyword();
+            if (token.empty()) {
                 fail("file ends early: FIELD says " + std::to_string(arrays) + " arrays, found " +
                      std::to_string(a));
             }
-            if (iequals(name, "NULL_ARRAY")) continue;
-            const std::size_t components = read_count("a FIELD array", "the component count");
-            const std::size_t tuples = read_count("a FIELD array", "the tuple count");
+            if (iequals(token, "NULL_ARRAY")) continue;
+            const std::string name = decode_name(token);
+            const std::string what = "FIELD array " + quoted_token(name);
+            const std::size_t at = where();
+            const std::size_t components = read_count(what, "the component count");
+            const std::size_t tuples = read_count(what, "the tuple count");
             const std::string_view type_name = in_.expect("the array's data type");
             const auto type = data_type(type_name);
             if (!type) {
-                fail("FIELD array " + quoted_token(name) + " has type " + quoted_token(type_name) +
-                     ", which cannot be skipped; remove the FIELD data");
+                fail(what + " has type " + quoted_token(type_name) +
+                     ", which cannot be read; expected float, double, int, vtktypeint64, ...");
             }
             if (tuples != 0 && components > (bytes_.size() - in_.offset()) / tuples) {
-                fail("FIELD array " + quoted_token(name) + " says " + std::to_string(components) +
-                     " x " + std::to_string(tuples) + " values, more than the file holds");
+                fail(what + " says " + std::to_string(components) + " x " + std::to_string(tuples) +
+                     " values, more than the file holds");
             }
-            const std::size_t count = components * tuples;
-            if (binary_) {
-                DataType bytes = *type;
-                std::size_t units = count;
-                if (type->scalar == Scalar::bit) {  // packed, eight values a byte
-                    bytes = DataType{Scalar::u8, 1};
-                    units = (count + 7) / 8;
-                }
-                Block block = begin_block(bytes, units, "FIELD", "values");
-                block.skip_binary(units);
-                block.end();
-            } else {
-                for (std::size_t i = 0; i < count; ++i) {
-                    if (in_.next().empty()) {
-                        fail("file ends early: FIELD array " + quoted_token(name) + " says " +
-                             std::to_string(count) + " values, found " + std::to_string(i));
-                    }
-                }
+            if (!section) {
+                read_values(*type, components * tuples, what, nullptr);
+                continue;
             }
+            if (tuples != section->count) {
+                fail_at(at, what + " has " + std::to_string(tuples) + " tuples, but " +
+                                std::string(section->keyword) + " says " +
+                                std::to_string(section->count));
+            }
+            if (components == 0) fail_at(at, what + " has no components");
+            read_attribute(*section, name, what, *type, components);
         }
     }
 
@@ -596,6 +902,13 @@ class VtkReader {
     std::size_t skipped_line_cells_ = 0;
     std::size_t strips_ = 0;
     std::size_t strip_triangles_ = 0;
+    std::vector<VertexAttribute> attributes_;
+    bool have_point_data_ = false;
+    bool have_cell_data_ = false;
+    std::size_t point_data_count_ = 0;
+    std::size_t point_data_where_ = 0;
+    std::size_t cell_arrays_ = 0;
+    std::vector<std::string> skipped_arrays_;
 };
 
 }  // namespace
@@ -604,7 +917,51 @@ LoadedMesh read_vtk(std::string_view bytes, std::string_view source) {
     return VtkReader(bytes, source).read();
 }
 
-std::string write_vtk(const TriMesh& mesh, const WriteOptions& options) {
+namespace {
+
+void append_vtk_values(std::string& out, const Eigen::MatrixXd& values, bool binary) {
+    for (Eigen::Index v = 0; v < values.rows(); ++v) {
+        for (Eigen::Index c = 0; c < values.cols(); ++c) {
+            if (binary) {
+                append_binary(out, values(v, c), std::endian::big);
+            } else {
+                if (c > 0) out += ' ';
+                out += format_double(values(v, c));
+            }
+        }
+        if (!binary) out += '\n';
+    }
+    if (binary) out += '\n';
+}
+
+/// POINT_DATA: SCALARS for a column, FIELD arrays for a run of wider attributes, in order.
+void append_point_data(std::string& out, const std::vector<VertexAttribute>& attributes,
+                       Eigen::Index points, bool binary) {
+    out += "POINT_DATA " + std::to_string(points) + "\n";
+    for (std::size_t a = 0; a < attributes.size();) {
+        if (attributes[a].values.cols() == 1) {
+            out += "SCALARS " + encode_name(attributes[a].name, false) +
+                   " double 1\nLOOKUP_TABLE default\n";
+            append_vtk_values(out, attributes[a].values, binary);
+            ++a;
+            continue;
+        }
+        std::size_t end = a;
+        while (end < attributes.size() && attributes[end].values.cols() != 1) ++end;
+        out += "FIELD FieldData " + std::to_string(end - a) + "\n";
+        for (; a < end; ++a) {
+            out += encode_name(attributes[a].name, true) + " " +
+                   std::to_string(attributes[a].values.cols()) + " " + std::to_string(points) +
+                   " double\n";
+            append_vtk_values(out, attributes[a].values, binary);
+        }
+    }
+}
+
+}  // namespace
+
+std::string write_vtk(const TriMesh& mesh, const std::vector<VertexAttribute>& attributes,
+                      const WriteOptions& options) {
     // Legacy cells are int32 counts and indices: 4 values a triangle must fit.
     constexpr auto most = static_cast<Eigen::Index>(std::numeric_limits<std::int32_t>::max() / 4);
     if (mesh.num_faces() > most) {
@@ -640,6 +997,8 @@ std::string write_vtk(const TriMesh& mesh, const WriteOptions& options) {
                    std::to_string(mesh.F(f, 2)) + "\n";
         }
     }
+    if (!attributes.empty())
+        append_point_data(out, attributes, mesh.num_vertices(), options.binary);
     return out;
 }
 
