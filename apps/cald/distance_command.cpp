@@ -24,8 +24,9 @@ struct DistanceCommand {
 std::string normalization_name(const SpharmModel& m) {
     if (!m.normalization) return "none";
     const FoeNormalization& n = *m.normalization;
-    return fmt::format("foe(translation {}, rotation {}, scale {})", n.translation_applied,
-                       n.rotation_applied, to_string(n.scale_mode));
+    return fmt::format("foe(translation {}, rotation {}, scale {}{})", n.translation_applied,
+                       n.rotation_applied, to_string(n.scale_mode),
+                       n.orientation_reversed ? ", orientation reversed" : "");
 }
 
 int run_distance(const DistanceCommand& c) {
@@ -40,7 +41,7 @@ int run_distance(const DistanceCommand& c) {
             "pose and shape",
             c.a, na, c.b, nb));
     }
-    if (a.model.degree != b.model.degree && c.degree < 0) {
+    if (a.model.degree != b.model.degree && d.degree > std::min(a.model.degree, b.model.degree)) {
         warnings.push_back(
             fmt::format("degrees differ ({} and {}): the missing coefficients count as zero",
                         a.model.degree, b.model.degree));

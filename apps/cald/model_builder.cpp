@@ -37,6 +37,11 @@ void add_model_options(CLI::App& command, ModelRequest& request) {
 }
 
 void check_model_outputs(const ModelRequest& request) {
+    if (request.degree < 1 && request.normalize == "foe") {
+        throw InvalidArgumentError(
+            "--normalize foe needs --degree 1 or more (the first-order ellipsoid is the degree-1 "
+            "part); use --normalize none for a degree-0 model");
+    }
     for (const std::string& path : {request.output, request.csv, request.report}) {
         if (path.empty()) continue;
         const std::filesystem::path p(path);

@@ -34,9 +34,11 @@ int run_morph(const MorphCommand& c) {
     const TriMesh a = read_object_and_map(c.a, c.sphere_a, sa);
     const TriMesh b = read_object_and_map(c.b, c.sphere_b, sb);
     const TriMesh templ = template_sphere(c.template_path, c.level);
-    const std::vector<TriMesh> frames =
-        morph(remesh(a, sa, templ).mesh, remesh(b, sb, templ).mesh, c.frames, c.align);
-    for (int i = 0; i < c.frames; ++i) write_mesh(name(i), frames[static_cast<std::size_t>(i)]);
+    const TriMesh ra = remesh(a, sa, templ).mesh;
+    const TriMesh rb = remesh(b, sb, templ).mesh;
+    // One frame in memory at a time: a fine template and many frames would not fit otherwise.
+    const Vertices target = c.align ? rigid_align(rb.V, ra.V) : rb.V;
+    for (int i = 0; i < c.frames; ++i) write_mesh(name(i), morph_frame(ra, target, i, c.frames));
     if (!c.quiet) {
         std::cout << fmt::format("wrote {} frames {} .. {} ({} vertices each)\n", c.frames, name(0),
                                  name(c.frames - 1), templ.num_vertices());

@@ -2,6 +2,7 @@
 // (Shen & Makedon 2006, Section 3.1, eq. 17), normalised by its first-order ellipsoid.
 
 #include <chrono>
+#include <nlohmann/json.hpp>
 
 #include "cald/core/errors.h"
 #include "cald/io/files.h"
@@ -33,7 +34,16 @@ int run_spharm(const SpharmCommand& c) {
     SpharmProvenance provenance;
     provenance.mesh = c.mesh;
     provenance.sphere = c.sphere;
-    if (!c.map_report.empty()) provenance.map_report_json = read_file_bytes(c.map_report);
+    if (!c.map_report.empty()) {
+        // Checked before the fit, so that a wrong file costs nothing.
+        const std::string text = read_file_bytes(c.map_report);
+        const auto report = nlohmann::json::parse(text, nullptr, false);
+        if (report.is_discarded() || !report.is_object()) {
+            throw IoError("spharm: --map-report " + c.map_report +
+                          " is not a JSON object (give the file cald map --report wrote)");
+        }
+        provenance.map_report_json = text;
+    }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return build_model(c.model, object.mesh, sphere.mesh.V, std::move(provenance), seconds);

@@ -90,6 +90,36 @@ TEST(SphereLocatorTest, WorksOnMapsWithFewHugeTriangles) {
     }
 }
 
+TEST(SphereLocatorTest, AMapOfAnInwardFacingMeshIsLocatedOnTheRightSide) {
+    TriMesh s = icosphere(3);
+    s.F.col(1).swap(s.F.col(2));  // every face clockwise seen from outside
+    const SphereLocator locator(s.V, s.F);
+    const Vertices q = random_directions(500, 4);
+    for (Eigen::Index i = 0; i < q.rows(); ++i) {
+        const Eigen::Vector3d p = q.row(i).transpose();
+        const SphereHit hit = locator.locate(p);
+        const Eigen::Vector3d back = (hit.barycentric(0) * s.V.row(s.F(hit.face, 0)) +
+                                      hit.barycentric(1) * s.V.row(s.F(hit.face, 1)) +
+                                      hit.barycentric(2) * s.V.row(s.F(hit.face, 2)))
+                                         .transpose()
+                                         .normalized();
+        EXPECT_LT((back - p).norm(), 1e-12) << i;
+    }
+}
+
+TEST(SphereLocatorTest, AFoldedTriangleOnTheFarSideNeverAnswers) {
+    TriMesh s = icosphere(2);
+    // Fold one triangle: swap two of its corners' positions would break neighbours, so fold it
+    // by reversing its vertex order alone (it is now clockwise).
+    s.F.row(0) = Eigen::RowVector3i(s.F(0, 0), s.F(0, 2), s.F(0, 1));
+    const SphereLocator locator(s.V, s.F);
+    const Eigen::Vector3d far =
+        -(s.V.row(s.F(0, 0)) + s.V.row(s.F(0, 1)) + s.V.row(s.F(0, 2))).transpose().normalized();
+    const SphereHit hit = locator.locate(far);
+    EXPECT_NE(hit.face, 0);
+    EXPECT_GE(brute_min_coordinate(s, hit.face, far), -1e-12);
+}
+
 TEST(SphereLocatorTest, RefusesBadMapsAndQueries) {
     const TriMesh s = icosphere(1);
     Vertices off = s.V;
@@ -106,6 +136,14 @@ TEST(SphereLocatorTest, RefusesBadMapsAndQueries) {
     const SphereLocator locator(s.V, s.F);
     EXPECT_THROW((void)locator.locate(Eigen::Vector3d::Zero()), InvalidArgumentError);
     EXPECT_THROW((void)locator.locate(Eigen::Vector3d(NAN, 0, 1)), InvalidArgumentError);
+    Vertices rows = random_directions(5, 1);
+    rows.row(3).setZero();
+    try {
+        (void)locator.locate_all(rows);
+        FAIL();
+    } catch (const InvalidArgumentError& e) {
+        EXPECT_NE(std::string(e.what()).find("direction 3"), std::string::npos) << e.what();
+    }
 }
 
 }  // namespace

@@ -171,6 +171,29 @@ TEST(SpharmFitTest, FitsAPolynomialSurfaceExactlyAndReportsErrorsPerDegree) {
     }
 }
 
+TEST(SpharmFitTest, AreaWeightsDoNotDependOnTheFaceOrientation) {
+    const TriMesh sphere = icosphere(3);
+    TriMesh object = polynomial_surface(sphere);
+    // Off the model space, so that the weights matter.
+    for (Eigen::Index i = 0; i < object.V.rows(); ++i)
+        object.V(i, 0) += 0.05 * std::sin(7.0 * static_cast<double>(i));
+    SpharmFitOptions options;
+    options.degree = 3;
+    options.area_weighted = true;
+    const SpharmFit outward = spharm_fit(object, sphere.V, options);
+    TriMesh inward = object;
+    inward.F.col(1).swap(inward.F.col(2));
+    const SpharmFit flipped = spharm_fit(inward, sphere.V, options);
+    EXPECT_LT((outward.model.coefficients - flipped.model.coefficients).cwiseAbs().maxCoeff(),
+              1e-12);
+    options.area_weighted = false;
+    EXPECT_GT(
+        (spharm_fit(object, sphere.V, options).model.coefficients - outward.model.coefficients)
+            .cwiseAbs()
+            .maxCoeff(),
+        1e-6);
+}
+
 TEST(SpharmFitTest, ReconstructionSharesTheIcosphereConnectivity) {
     const TriMesh sphere = icosphere(3);
     const SpharmFit fit = spharm_fit(polynomial_surface(sphere), sphere.V, {.degree = 3});

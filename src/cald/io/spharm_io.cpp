@@ -1,5 +1,6 @@
 #include "cald/io/spharm_io.h"
 
+#include <Eigen/LU>
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -131,6 +132,19 @@ FoeNormalization read_normalization(const Reader& r, const json& j) {
     n.third_moments = r.vector(r.field(j, "third_moments", p), p + "third_moments");
     n.orientation_reversed =
         r.boolean(r.field(j, "orientation_reversed", p), p + "orientation_reversed");
+    // What composition and application of the record rely on: a positive scale and rotations.
+    if (!(n.scale > 0.0)) r.fail("\"normalization.scale\" must be positive");
+    for (const auto& [m, name] : {std::pair{&n.parameter_rotation, "parameter_rotation"},
+                                  std::pair{&n.object_rotation, "object_rotation"}}) {
+        const double deviation =
+            (m->transpose() * *m - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+        if (deviation > 1e-6 || m->determinant() < 0.0) {
+            r.fail(std::string("\"normalization.") + name + "\" is not a rotation");
+        }
+    }
+    if (n.sign_choice < 0 || n.sign_choice > 3) {
+        r.fail("\"normalization.sign_choice\" must be 0, 1, 2 or 3");
+    }
     const json& warnings = r.field(j, "warnings", p);
     if (!warnings.is_array()) r.fail("\"normalization.warnings\" is not an array");
     for (std::size_t i = 0; i < warnings.size(); ++i) {
@@ -144,6 +158,16 @@ FoeNormalization read_normalization(const Reader& r, const json& j) {
 std::string spharm_to_json(const SpharmDocument& document) {
     const SpharmModel& model = document.model;
     validate_model(model, "spharm_to_json");
+    if (model.normalization) {
+        const FoeNormalization& n = *model.normalization;
+        if (!n.translation.allFinite() || !std::isfinite(n.scale) ||
+            !std::isfinite(n.surface_area) || !n.parameter_rotation.allFinite() ||
+            !n.object_rotation.allFinite() || !n.semi_axes.allFinite() ||
+            !n.third_moments.allFinite()) {
+            // JSON has no infinities: the file would not read back.
+            throw InvalidArgumentError("spharm_to_json: the normalisation record is not finite");
+        }
+    }
     const SpharmProvenance& s = document.provenance;
     json j;
     j["format"] = format_name;
@@ -177,7 +201,8 @@ std::string spharm_to_json(const SpharmDocument& document) {
         }
         j["map"] = std::move(map);
     }
-    return j.dump(2) + "\n";
+    // Paths that are not valid UTF-8 are written with replacement characters, not refused.
+    return j.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
 }
 
 SpharmDocument spharm_from_json(std::string_view text, const std::string& where) {

@@ -16,7 +16,9 @@
 //   "fit": {"area_weighted", "condition", "errors": [{"degree", "mean", "rms", "max",
 //            "max_vertex"}, ...]} (the reconstruction error at the mapped vertices per degree),
 //   "map": the JSON report of the spherical map (cald map --report), or null.
-// Numbers are written with 17 significant digits, so a file read back gives the same doubles.
+// Numbers are written in the shortest form that reads back as the same double, so a file read
+// back gives the same model bit for bit. Reconstruction errors ("fit") are in the source mesh's
+// units; normalised coefficients are in the units of the normalised (unit-area) surface.
 //
 // The CSV export has the header "l,m,x,y,z" and one row per coefficient, for spreadsheets and
 // statistics tools.

@@ -58,7 +58,7 @@ std::vector<TriMesh> morph(const TriMesh& a, const TriMesh& b, int frames, bool 
         throw InvalidArgumentError("morph: need at least 2 frames (the two inputs), got " +
                                    std::to_string(frames));
     }
-    if (a.num_vertices() != b.num_vertices() || a.F != b.F) {
+    if (a.num_vertices() != b.num_vertices() || a.F.rows() != b.F.rows() || a.F != b.F) {
         throw InvalidArgumentError("morph: the two meshes do not share connectivity (" +
                                    std::to_string(a.num_vertices()) + " and " +
                                    std::to_string(b.num_vertices()) +
@@ -66,19 +66,29 @@ std::vector<TriMesh> morph(const TriMesh& a, const TriMesh& b, int frames, bool 
     }
     const Vertices target = align ? rigid_align(b.V, a.V) : b.V;
     std::vector<TriMesh> out(static_cast<std::size_t>(frames));
-    for (int i = 0; i < frames; ++i) {
-        TriMesh& m = out[static_cast<std::size_t>(i)];
-        m.F = a.F;
-        if (i == 0) {
-            m.V = a.V;
-        } else if (i == frames - 1) {
-            m.V = target;
-        } else {
-            const double t = static_cast<double>(i) / (frames - 1);
-            m.V = (1.0 - t) * a.V + t * target;
-        }
-    }
+    for (int i = 0; i < frames; ++i)
+        out[static_cast<std::size_t>(i)] = morph_frame(a, target, i, frames);
     return out;
+}
+
+TriMesh morph_frame(const TriMesh& a, const Vertices& target, int index, int frames) {
+    if (frames < 2 || index < 0 || index >= frames || target.rows() != a.num_vertices()) {
+        throw InvalidArgumentError("morph_frame: frame " + std::to_string(index) + " of " +
+                                   std::to_string(frames) + " with " +
+                                   std::to_string(target.rows()) + " target vertices for " +
+                                   std::to_string(a.num_vertices()));
+    }
+    TriMesh m;
+    m.F = a.F;
+    if (index == 0) {
+        m.V = a.V;
+    } else if (index == frames - 1) {
+        m.V = target;
+    } else {
+        const double t = static_cast<double>(index) / (frames - 1);
+        m.V = (1.0 - t) * a.V + t * target;
+    }
+    return m;
 }
 
 }  // namespace cald

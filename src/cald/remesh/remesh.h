@@ -44,4 +44,9 @@ struct Remeshed {
 [[nodiscard]] std::vector<TriMesh> morph(const TriMesh& a, const TriMesh& b, int frames,
                                          bool align = false);
 
+/// One frame of morph(): frame `index` of `frames` from a (frame 0) to the target vertices
+/// (frame frames - 1, on a's faces), so long sequences can be written one frame at a time.
+/// \throw InvalidArgumentError if the index or the vertex count is out of range
+[[nodiscard]] TriMesh morph_frame(const TriMesh& a, const Vertices& target, int index, int frames);
+
 }  // namespace cald

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "cald/core/errors.h"
+#include "cald/core/sphere.h"
 
 namespace cald {
 namespace {
@@ -47,6 +48,15 @@ SphereLocator::SphereLocator(const Vertices& sphere, const Faces& faces)
             }
         }
     }
+    // A map of an inward-facing mesh has every face clockwise seen from outside: the containment
+    // test below flips its signs, so that the far side of the sphere never answers.
+    double total = 0.0;
+    for (Eigen::Index f = 0; f < faces.rows(); ++f) {
+        total += spherical_triangle_area(sphere.row(faces(f, 0)).transpose(),
+                                         sphere.row(faces(f, 1)).transpose(),
+                                         sphere.row(faces(f, 2)).transpose());
+    }
+    orientation_ = total < 0.0 ? -1.0 : 1.0;
     const auto nf = static_cast<std::size_t>(faces.rows());
     lo_.resize(nf);
     hi_.resize(nf);
@@ -57,17 +67,19 @@ SphereLocator::SphereLocator(const Vertices& sphere, const Faces& faces)
         const Eigen::Vector3d b = sphere.row(faces(fi, 1)).transpose();
         const Eigen::Vector3d c = sphere.row(faces(fi, 2)).transpose();
         Eigen::Vector3d m = a + b + c;
-        // A triangle whose vertex sum vanishes spans a great circle: only the whole sphere
-        // bounds it for sure.
+        // A triangle whose vertex sum vanishes spans a great circle, and a cap wider than a
+        // hemisphere is not convex: only the whole sphere bounds those for sure.
         double r = std::numbers::pi;
         if (m.norm() > 1e-12) {
             m.normalize();
             r = 0.0;
+            // The chord form keeps its precision for tiny triangles, where acos(m . p) rounds
+            // to zero.
             for (const Eigen::Vector3d* p : {&a, &b, &c}) {
-                r = std::max(r, std::acos(std::clamp(m.dot(*p), -1.0, 1.0)));
+                r = std::max(r, 2.0 * std::asin(std::min(1.0, 0.5 * (*p - m).norm())));
             }
-            r = std::min(std::numbers::pi,
-                         r * (1.0 + 1e-9) + 1e-12);  // rounding must not shrink the cap
+            r = r * (1.0 + 1e-9) + 1e-15;  // rounding must not shrink the cap
+            if (r > 0.5 * std::numbers::pi) r = std::numbers::pi;
         } else {
             m = a;
         }
@@ -126,11 +138,15 @@ double SphereLocator::coordinates(Eigen::Index f, const Eigen::Vector3d& q,
     const Eigen::Vector3d c = sphere_.row(faces_(f, 2)).transpose();
     // Cramer's rule for [a b c] x = q: each coordinate is a triple product, so the test is the
     // same orientation predicate on both sides of a shared edge and no point falls between.
-    const Eigen::Vector3d x(q.dot(b.cross(c)), a.dot(q.cross(c)), a.dot(b.cross(q)));
+    // Only a triangle oriented like the map counts (a folded one is a last resort, through the
+    // fallback), and only on q's side of the sphere: its coordinates must sum to a positive.
+    const Eigen::Vector3d x =
+        orientation_ * Eigen::Vector3d(q.dot(b.cross(c)), a.dot(q.cross(c)), a.dot(b.cross(q)));
+    const double det = orientation_ * a.dot(b.cross(c));
     const double sum = x.sum();
-    if (!(sum > 0.0)) {
+    if (!(det > 0.0) || !(sum > 0.0)) {
         barycentric = Eigen::Vector3d::Constant(1.0 / 3.0);
-        return -INFINITY;  // the ray misses the triangle's plane on this side, or it is folded
+        return -1e300;  // finite, so that some face is always chosen
     }
     barycentric = x / sum;
     return barycentric.minCoeff();
@@ -195,7 +211,12 @@ SphereHit SphereLocator::locate(const Eigen::Vector3d& direction) const {
 std::vector<SphereHit> SphereLocator::locate_all(const Vertices& directions) const {
     std::vector<SphereHit> hits(static_cast<std::size_t>(directions.rows()));
     for (Eigen::Index i = 0; i < directions.rows(); ++i) {
-        hits[static_cast<std::size_t>(i)] = locate(directions.row(i).transpose());
+        const Eigen::Vector3d d = directions.row(i).transpose();
+        if (!(d.norm() > 0.0) || !d.allFinite()) {
+            throw InvalidArgumentError("SphereLocator::locate_all: direction " + std::to_string(i) +
+                                       " is zero or not finite");
+        }
+        hits[static_cast<std::size_t>(i)] = locate(d);
     }
     return hits;
 }

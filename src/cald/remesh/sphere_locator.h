@@ -30,7 +30,8 @@ struct SphereHit {
 class SphereLocator {
   public:
     /// \param sphere one unit vector per vertex
-    /// \param faces the map's triangles, counter-clockwise seen from outside
+    /// \param faces the map's triangles, all counter-clockwise seen from outside (or all
+    ///        clockwise, as the map of an inward-facing mesh: the orientation is detected)
     /// \throw InvalidArgumentError if a face index is out of range, a point is not unit length
     ///        (the first offending vertex named), or there are no faces
     SphereLocator(const Vertices& sphere, const Faces& faces);
@@ -66,6 +67,7 @@ class SphereLocator {
     std::vector<Eigen::Vector3d> lo_, hi_;  ///< per-face cap bounding boxes
     std::vector<int> order_;
     std::vector<Node> nodes_;
+    double orientation_ = 1.0;  ///< -1 for a map whose faces are clockwise seen from outside
 };
 
 /// The object point of a located sphere point: the barycentric combination of the object

@@ -50,7 +50,12 @@ Eigen::Matrix3d frame(const Eigen::Vector3d& r0, const Eigen::Vector3d& r1,
 // exactly by a product rule of degree 3L (the integrand is a polynomial of that degree).
 Eigen::Vector3d third_moments(const SpharmModel& model) {
     const SphereQuadrature q = gauss_legendre_sphere(3 * model.degree);
-    const Vertices v = spharm_evaluate(model, q.points);
+    Vertices v = spharm_evaluate(model, q.points);
+    // About the centroid (c_0^0 / sqrt(4 pi)), so that the choice depends on the shape only,
+    // also when translation is not removed.
+    const Eigen::RowVector3d centroid =
+        model.coefficients.row(0) / std::sqrt(4.0 * std::numbers::pi);
+    v.rowwise() -= centroid;
     Eigen::Vector3d m3 = Eigen::Vector3d::Zero();
     double m2 = 0.0;
     for (Eigen::Index i = 0; i < v.rows(); ++i) {
@@ -88,9 +93,10 @@ SpharmModel foe_normalize(const SpharmModel& input, const FoeOptions& options) {
             "foe_normalize: the first-order ellipsoid needs a model of degree 1 or more, got "
             "degree 0");
     }
-    if (options.area_level < 0 || options.area_level > 8) {
-        throw InvalidArgumentError("foe_normalize: area_level must be in [0, 8], got " +
-                                   std::to_string(options.area_level));
+    if (options.area_level < -1 || options.area_level > 8) {
+        throw InvalidArgumentError(
+            "foe_normalize: area_level must be -1 (automatic) or in [0, 8], got " +
+            std::to_string(options.area_level));
     }
     SpharmModel model = input;
     FoeNormalization n;
@@ -173,9 +179,20 @@ SpharmModel foe_normalize(const SpharmModel& input, const FoeOptions& options) {
         }
     }
 
-    n.scale_mode = options.scale;
+    // A record that was scaled once stays scaled, whatever a later step does.
     if (options.scale == ScaleNormalization::surface_area) {
-        const double area = surface_area(spharm_reconstruct(model, options.area_level));
+        n.scale_mode = ScaleNormalization::surface_area;
+    }
+    if (options.scale == ScaleNormalization::surface_area) {
+        // Enough icosphere points for the model's detail: about 10 per coefficient.
+        int level = options.area_level;
+        if (level < 0) {
+            level = 5;
+            while (level < 8 && 10.0 * std::pow(4.0, level) + 2.0 < 10.0 * sh_count(model.degree)) {
+                ++level;
+            }
+        }
+        const double area = surface_area(spharm_reconstruct(model, level));
         if (!(area > 0.0) || !std::isfinite(area)) {
             throw InvalidArgumentError(
                 "foe_normalize: the model's surface has no area; cannot scale it to unit area");

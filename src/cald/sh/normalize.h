@@ -38,8 +38,9 @@ struct FoeOptions {
     bool translation = true;  ///< drop c_0^0 (the parameter-space centroid)
     bool rotation = true;     ///< align the FOE in parameter and object space
     ScaleNormalization scale = ScaleNormalization::surface_area;
-    /// Icosphere level on which the surface area is measured (10 * 4^level + 2 points).
-    int area_level = 5;
+    /// Icosphere level on which the surface area is measured (10 * 4^level + 2 points); -1
+    /// picks one with about ten points per coefficient, at least level 5 (10242 points).
+    int area_level = -1;
     /// Semi-axes whose ratio is below 1 + this are "within a few percent": warned about.
     double degenerate_tolerance = 0.05;
     /// A third moment below this fraction of rms^3 cannot pick a sign reliably: warned about.

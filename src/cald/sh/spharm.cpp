@@ -31,8 +31,10 @@ void check_degree(const SpharmModel& model, int degree, const char* who) {
 Eigen::VectorXd vertex_sphere_areas(const Vertices& sphere, const Faces& faces) {
     const Eigen::VectorXd areas = spherical_face_areas(sphere, faces);
     Eigen::VectorXd w = Eigen::VectorXd::Zero(sphere.rows());
+    // Unsigned: the map of an inward-facing mesh has every area negative, and a folded triangle
+    // still covers its part of the sphere.
     for (Eigen::Index f = 0; f < faces.rows(); ++f) {
-        for (int c = 0; c < 3; ++c) w(faces(f, c)) += areas(f) / 3.0;
+        for (int c = 0; c < 3; ++c) w(faces(f, c)) += std::abs(areas(f)) / 3.0;
     }
     return w;
 }
