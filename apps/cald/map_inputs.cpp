@@ -11,8 +11,10 @@
 namespace cald::app {
 
 TriMesh read_object_and_map(const std::string& mesh, const std::string& sphere_path,
-                            Vertices& sphere) {
-    TriMesh object = read_mesh(mesh).mesh;
+                            Vertices& sphere, std::vector<VertexAttribute>* attributes) {
+    LoadedMesh loaded = read_mesh(mesh);
+    TriMesh object = std::move(loaded.mesh);
+    if (attributes) *attributes = std::move(loaded.attributes);
     const TriMesh s = read_mesh(sphere_path).mesh;
     if (s.num_vertices() != object.num_vertices()) {
         throw InvalidArgumentError(fmt::format(

@@ -27,13 +27,22 @@ int run_remesh(const RemeshCommand& c) {
     const auto start = std::chrono::steady_clock::now();
     (void)format_from_path(c.output);
     Vertices sphere;
-    const TriMesh object = read_object_and_map(c.mesh, c.sphere, sphere);
+    std::vector<VertexAttribute> attributes;
+    const TriMesh object = read_object_and_map(c.mesh, c.sphere, sphere, &attributes);
     const TriMesh templ = template_sphere(c.template_path, c.level);
     const auto t0 = std::chrono::steady_clock::now();
     const Remeshed r = remesh(object, sphere, templ);
+    // Per-vertex attributes of the input follow the surface: interpolated at the same places.
+    for (VertexAttribute& a : attributes) a.values = interpolate(a.values, object.F, r.hits);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    write_mesh(c.output, r.mesh);
+    if (!attributes.empty() && !format_carries_attributes(format_from_path(c.output))) {
+        std::string names;
+        for (const VertexAttribute& a : attributes) names += (names.empty() ? "" : ", ") + a.name;
+        std::cerr << "cald: warning: " << c.output << " cannot hold per-vertex attributes; "
+                  << names << " left out (write .ply or .vtk to keep them)\n";
+    }
+    write_mesh(c.output, r.mesh, attributes);
     if (!c.report.empty()) {
         nlohmann::ordered_json j;
         j["input"] = c.mesh;
@@ -43,6 +52,9 @@ int run_remesh(const RemeshCommand& c) {
         j["output"] = c.output;
         j["vertices"] = r.mesh.num_vertices();
         j["faces"] = r.mesh.num_faces();
+        nlohmann::ordered_json names = nlohmann::ordered_json::array();
+        for (const VertexAttribute& a : attributes) names.push_back(a.name);
+        j["attributes"] = names;
         j["seconds"] = {
             {"remesh", seconds},
             {"total",

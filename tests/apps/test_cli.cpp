@@ -344,6 +344,28 @@ TEST(CliTest, RemeshWritesTheObjectOnAnIcosphereOrATemplate) {
     EXPECT_FALSE(std::filesystem::exists(dir / "x.off"));
 }
 
+TEST(CliTest, RemeshInterpolatesPerVertexAttributes) {
+    const test::TempDir dir;
+    const auto p = [&](const char* name) { return quote((dir / name).string()); };
+    // A scalar that is linear in x: interpolated on the remeshed surface it stays x there.
+    const TriMesh b = bumpy_ellipsoid();
+    VertexAttribute thickness{"thickness", Eigen::MatrixXd(b.V.col(0))};
+    write_mesh(dir / "b.ply", b, {thickness});
+    ASSERT_EQ(cald("map -q " + p("b.ply") + " -o " + p("s.off")).code, 0);
+    Outcome r =
+        cald("remesh -q " + p("b.ply") + " " + p("s.off") + " -o " + p("r.ply") + " --level 3");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const LoadedMesh out = read_mesh(dir / "r.ply");
+    ASSERT_EQ(out.attributes.size(), 1u);
+    EXPECT_EQ(out.attributes[0].name, "thickness");
+    ASSERT_EQ(out.attributes[0].values.rows(), 642);
+    EXPECT_LT((out.attributes[0].values.col(0) - out.mesh.V.col(0)).cwiseAbs().maxCoeff(), 1e-6);
+    // A format without attributes says what it leaves out.
+    r = cald("remesh " + p("b.ply") + " " + p("s.off") + " -o " + p("r.off") + " --level 2");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.err.find("thickness left out"), std::string::npos) << r.err;
+}
+
 TEST(CliTest, MorphWritesNumberedFramesFromAToB) {
     const test::TempDir dir;
     const auto p = [&](const char* name) { return quote((dir / name).string()); };
