@@ -38,24 +38,6 @@ double seconds_since(Clock::time_point t) {
     return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-double point_triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                               const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
-    const Eigen::Vector3d n = (b - a).cross(c - a);
-    if (n.squaredNorm() > 0.0) {
-        const Eigen::Vector3d q = p - n.dot(p - a) / n.squaredNorm() * n;
-        const auto inside = [&](const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
-            return (v - u).cross(q - u).dot(n) >= 0.0;
-        };
-        if (inside(a, b) && inside(b, c) && inside(c, a)) return (p - q).norm();
-    }
-    const auto segment = [&](const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
-        const double len = (v - u).squaredNorm();
-        const double t = len > 0 ? std::clamp((p - u).dot(v - u) / len, 0.0, 1.0) : 0.0;
-        return (p - (u + t * (v - u))).norm();
-    };
-    return std::min({segment(a, b), segment(b, c), segment(c, a)});
-}
-
 bool anatomical(const std::string& name) {
     if (!name.starts_with("med_")) return false;
     for (const char* organ : {"hippocampus", "caudate", "thalamus", "globus_pallidus"}) {
@@ -158,10 +140,10 @@ int main(int argc, char** argv) {
         double worst = 0.0, sum = 0.0;
         for (Eigen::Index v = 0; v < object.num_vertices(); ++v) {
             const cald::SphereHit h = on_template.locate(map.points.row(v).transpose());
-            const double d = point_triangle_distance(object.V.row(v).transpose(),
-                                                     r.mesh.V.row(templ.F(h.face, 0)).transpose(),
-                                                     r.mesh.V.row(templ.F(h.face, 1)).transpose(),
-                                                     r.mesh.V.row(templ.F(h.face, 2)).transpose());
+            const double d = cald::point_triangle_distance(
+                object.V.row(v).transpose(), r.mesh.V.row(templ.F(h.face, 0)).transpose(),
+                r.mesh.V.row(templ.F(h.face, 1)).transpose(),
+                r.mesh.V.row(templ.F(h.face, 2)).transpose());
             worst = std::max(worst, d);
             sum += d;
         }

@@ -52,5 +52,13 @@ TEST(GeometryTest, ZeroAreaFaceHasZeroNormal) {
     EXPECT_DOUBLE_EQ(lengths(0, 2), 2.0);
 }
 
+TEST(GeometryTest, PointTriangleDistanceInsideOnEdgesAndAtCorners) {
+    const Eigen::Vector3d a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
+    EXPECT_DOUBLE_EQ(point_triangle_distance({0.2, 0.2, 0.5}, a, b, c), 0.5);    // above the face
+    EXPECT_DOUBLE_EQ(point_triangle_distance({0.5, -2.0, 0.0}, a, b, c), 2.0);   // beside edge ab
+    EXPECT_DOUBLE_EQ(point_triangle_distance({-3.0, -4.0, 0.0}, a, b, c), 5.0);  // off corner a
+    EXPECT_DOUBLE_EQ(point_triangle_distance({2.0, 0.0, 0.0}, a, b, b), 1.0);    // degenerate
+}
+
 }  // namespace
 }  // namespace cald

@@ -12,22 +12,6 @@
 namespace cald {
 namespace {
 
-// Distance from p to the triangle (a, b, c), by projection and clamping to the edges.
-double point_triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                               const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
-    const Eigen::Vector3d n = (b - a).cross(c - a);
-    const Eigen::Vector3d q = p - n.dot(p - a) / n.squaredNorm() * n;
-    const auto inside = [&](const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
-        return (v - u).cross(q - u).dot(n) >= 0.0;
-    };
-    if (inside(a, b) && inside(b, c) && inside(c, a)) return (p - q).norm();
-    const auto segment = [&](const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
-        const double t = std::clamp((p - u).dot(v - u) / (v - u).squaredNorm(), 0.0, 1.0);
-        return (p - (u + t * (v - u))).norm();
-    };
-    return std::min({segment(a, b), segment(b, c), segment(c, a)});
-}
-
 TEST(RemeshTest, EveryRemeshedVertexLiesOnTheOriginalSurface) {
     const GenusZeroMesh mesh(ellipsoid({1.6, 1.2, 1.0}, 3));
     const CaldResult map = cald_map(mesh);

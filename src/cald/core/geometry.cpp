@@ -1,6 +1,7 @@
 #include "cald/core/geometry.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 
 namespace cald {
 namespace {
@@ -82,6 +83,25 @@ Eigen::Vector3d surface_centroid(const TriMesh& mesh) {
 double bounding_box_diagonal(const TriMesh& mesh) {
     if (mesh.num_vertices() == 0) return 0.0;
     return (mesh.V.colwise().maxCoeff() - mesh.V.colwise().minCoeff()).norm();
+}
+
+double point_triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                               const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+    // The projection onto the plane if it falls inside, else the nearest of the three edges.
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    if (n.squaredNorm() > 0.0) {
+        const Eigen::Vector3d q = p - n.dot(p - a) / n.squaredNorm() * n;
+        const auto inside = [&](const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
+            return (v - u).cross(q - u).dot(n) >= 0.0;
+        };
+        if (inside(a, b) && inside(b, c) && inside(c, a)) return (p - q).norm();
+    }
+    const auto segment = [&](const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
+        const double length = (v - u).squaredNorm();
+        const double t = length > 0.0 ? std::clamp((p - u).dot(v - u) / length, 0.0, 1.0) : 0.0;
+        return (p - (u + t * (v - u))).norm();
+    };
+    return std::min({segment(a, b), segment(b, c), segment(c, a)});
 }
 
 }  // namespace cald

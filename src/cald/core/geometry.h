@@ -24,5 +24,9 @@ namespace cald {
 [[nodiscard]] Eigen::Vector3d surface_centroid(const TriMesh& mesh);
 /// Length of the diagonal of the axis-aligned bounding box of the vertices (0 for no vertex).
 [[nodiscard]] double bounding_box_diagonal(const TriMesh& mesh);
+/// Euclidean distance from p to the closed triangle (a, b, c); a degenerate triangle counts as
+/// its edges.
+[[nodiscard]] double point_triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                             const Eigen::Vector3d& b, const Eigen::Vector3d& c);
 
 }  // namespace cald
