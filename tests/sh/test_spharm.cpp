@@ -46,13 +46,17 @@ TEST(SphereQuadratureTest, WeightsSumToTheSphereArea) {
     }
 }
 
-TEST(SphereQuadratureTest, BasisIsOrthonormalUpToDegree20) {
-    const int degree = 20;
+TEST(SphereQuadratureTest, BasisIsOrthonormalUpToDegree50) {
+    // The whole Gram matrix of the 2601 functions under a rule exact to degree 100.
+    const int degree = 50;
     const SphereQuadrature q = gauss_legendre_sphere(2 * degree);
-    const Eigen::MatrixXd y = sh_basis(q.points, degree);
-    const Eigen::MatrixXd gram = y.transpose() * q.weights.asDiagonal() * y;
-    EXPECT_LT((gram - Eigen::MatrixXd::Identity(gram.rows(), gram.cols())).cwiseAbs().maxCoeff(),
-              1e-12);
+    Eigen::MatrixXd y = sh_basis(q.points, degree);
+    y.array().colwise() *= q.weights.array().sqrt();
+    Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(y.cols(), y.cols());
+    gram.selfadjointView<Eigen::Lower>().rankUpdate(y.transpose());
+    const Eigen::MatrixXd full = gram.selfadjointView<Eigen::Lower>();
+    EXPECT_LT((full - Eigen::MatrixXd::Identity(full.rows(), full.cols())).cwiseAbs().maxCoeff(),
+              1e-10);
 }
 
 // Orders are orthogonal by the longitude rule alone (exact for equally spaced longitudes), so
@@ -77,7 +81,7 @@ double legendre_orthonormality_error(int degree) {
     return worst;
 }
 
-TEST(SphereQuadratureTest, BasisIsOrthonormalToDegree50AndStableAt100) {
+TEST(SphereQuadratureTest, LegendreFunctionsAreOrthonormalToDegree50AndStableAt100) {
     EXPECT_LT(legendre_orthonormality_error(50), 1e-10);
     EXPECT_LT(legendre_orthonormality_error(100), 1e-9);
 }
