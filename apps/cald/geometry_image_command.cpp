@@ -29,7 +29,7 @@ struct GeometryImageCommand {
 };
 
 struct GeometryImageMeshCommand {
-    std::string image, sidecar, output;
+    std::string image, sidecar, output, report;
     bool quiet = false;
 };
 
@@ -181,6 +181,15 @@ int run_geometry_image_mesh(const GeometryImageMeshCommand& c) {
     const Vertices positions = positions_of(c, size);
     const TriMesh mesh = geometry_image_to_mesh(positions, size);
     write_mesh(c.output, mesh);
+    if (!c.report.empty()) {
+        nlohmann::ordered_json j;
+        j["image"] = c.image;
+        j["size"] = size;
+        j["output"] = c.output;
+        j["vertices"] = mesh.num_vertices();
+        j["faces"] = mesh.num_faces();
+        write_file_atomically(c.report, dump(j));
+    }
     if (!c.quiet) {
         std::cout << fmt::format("{}: {} vertices, {} faces from the {} by {} image {}\n", c.output,
                                  mesh.num_vertices(), mesh.num_faces(), size, size, c.image);
@@ -229,6 +238,7 @@ void add_geometry_image_command(CLI::App& app, Action& action) {
     back->add_option("-o,--output", m->output, "Mesh to write (any format cald writes)")
         ->required();
     back->add_option("--sidecar", m->sidecar, "Sidecar of a .png (default: IMAGE with .json)");
+    back->add_option("--report", m->report, "Write a JSON report here");
     back->add_flag("-q,--quiet", m->quiet, "Print nothing but errors");
     back->callback([m, &action] { action = [m] { return run_geometry_image_mesh(*m); }; });
 }

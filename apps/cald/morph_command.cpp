@@ -6,9 +6,11 @@
 #include <iostream>
 
 #include "cald/core/errors.h"
+#include "cald/io/files.h"
 #include "cald/io/mesh_io.h"
 #include "cald/remesh/remesh.h"
 #include "commands.h"
+#include "json_report.h"
 #include "map_inputs.h"
 
 namespace cald::app {
@@ -16,7 +18,7 @@ namespace cald::app {
 namespace {
 
 struct MorphCommand {
-    std::string a, sphere_a, b, sphere_b, prefix, template_path;
+    std::string a, sphere_a, b, sphere_b, prefix, template_path, report;
     std::string format = "off";
     int frames = 10;
     int level = 4;
@@ -38,7 +40,20 @@ int run_morph(const MorphCommand& c) {
     const TriMesh rb = remesh(b, sb, templ).mesh;
     // One frame in memory at a time: a fine template and many frames would not fit otherwise.
     const Vertices target = c.align ? rigid_align(rb.V, ra.V) : rb.V;
-    for (int i = 0; i < c.frames; ++i) write_mesh(name(i), morph_frame(ra, target, i, c.frames));
+    nlohmann::ordered_json files = nlohmann::ordered_json::array();
+    for (int i = 0; i < c.frames; ++i) {
+        write_mesh(name(i), morph_frame(ra, target, i, c.frames));
+        files.push_back(name(i));
+    }
+    if (!c.report.empty()) {
+        nlohmann::ordered_json j;
+        j["a"] = c.a;
+        j["b"] = c.b;
+        j["frames"] = files;
+        j["vertices"] = templ.num_vertices();
+        j["aligned"] = c.align;
+        write_file_atomically(c.report, dump(j));
+    }
     if (!c.quiet) {
         std::cout << fmt::format("wrote {} frames {} .. {} ({} vertices each)\n", c.frames, name(0),
                                  name(c.frames - 1), templ.num_vertices());
@@ -70,6 +85,7 @@ void add_morph_command(CLI::App& app, Action& action) {
     cmd->add_option("--template", c->template_path, "A mesh on the unit sphere as template")
         ->excludes(level);
     cmd->add_flag("--align", c->align, "Move B rigidly onto A first (least squares, no scale)");
+    cmd->add_option("--report", c->report, "Write a JSON report here");
     cmd->add_flag("-q,--quiet", c->quiet, "Print nothing but errors");
     cmd->callback([c, &action] { action = [c] { return run_morph(*c); }; });
 }

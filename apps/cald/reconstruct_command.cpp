@@ -6,10 +6,12 @@
 #include <iostream>
 
 #include "cald/core/errors.h"
+#include "cald/io/files.h"
 #include "cald/io/mesh_io.h"
 #include "cald/io/spharm_io.h"
 #include "cald/sh/spharm.h"
 #include "commands.h"
+#include "json_report.h"
 
 namespace cald::app {
 namespace {
@@ -17,6 +19,7 @@ namespace {
 struct ReconstructCommand {
     std::string model;
     std::string output;
+    std::string report;
     int degree = -1;
     int level = 4;
     bool quiet = false;
@@ -32,6 +35,16 @@ int run_reconstruct(const ReconstructCommand& c) {
     }
     const TriMesh mesh = spharm_reconstruct(document.model, c.level, c.degree);
     write_mesh(c.output, mesh);
+    if (!c.report.empty()) {
+        nlohmann::ordered_json j;
+        j["model"] = c.model;
+        j["output"] = c.output;
+        j["degree"] = c.degree < 0 ? document.model.degree : c.degree;
+        j["level"] = c.level;
+        j["vertices"] = mesh.num_vertices();
+        j["faces"] = mesh.num_faces();
+        write_file_atomically(c.report, dump(j));
+    }
     if (!c.quiet) {
         std::cout << fmt::format("{}: degree {} on icosphere level {}: {} vertices, {} faces\n",
                                  c.output, c.degree < 0 ? document.model.degree : c.degree, c.level,
@@ -54,6 +67,7 @@ void add_reconstruct_command(CLI::App& app, Action& action) {
                     "Icosphere subdivisions: 10 * 4^level + 2 vertices (4: 2562)")
         ->check(CLI::Range(0, 9))
         ->capture_default_str();
+    cmd->add_option("--report", c->report, "Write a JSON report here");
     cmd->add_flag("-q,--quiet", c->quiet, "Print nothing but errors");
     cmd->callback([c, &action] { action = [c] { return run_reconstruct(*c); }; });
 }

@@ -112,6 +112,8 @@ TEST(CliTest, EverySubcommandHasHelp) {
         const Outcome r = cald(sub + "--help");
         EXPECT_EQ(r.code, 0) << sub;
         EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub << r.out;
+        // Every subcommand can write a JSON report (STYLE.md).
+        if (!sub.empty()) EXPECT_NE(r.out.find("--report"), std::string::npos) << sub << r.out;
     }
 }
 
