@@ -32,6 +32,9 @@ void add_model_options(CLI::App& command, ModelRequest& request) {
         "--area-weighted", request.area_weighted,
         "Weight vertices by their share of the sphere's area (L2 fit over the sphere)");
     command.add_option("--csv", request.csv, "Also write the coefficients as CSV (l,m,x,y,z)");
+    command.add_option("--vertex-errors", request.vertex_errors,
+                       "Write each vertex's distance to the model (at --degree) as CSV "
+                       "(vertex,error), object units");
     command.add_option("--report", request.report, "Write a JSON report of the fit here");
     command.add_flag("-q,--quiet", request.quiet, "Print nothing but errors");
 }
@@ -42,7 +45,8 @@ void check_model_outputs(const ModelRequest& request) {
             "--normalize foe needs --degree 1 or more (the first-order ellipsoid is the degree-1 "
             "part); use --normalize none for a degree-0 model");
     }
-    for (const std::string& path : {request.output, request.csv, request.report}) {
+    for (const std::string& path :
+         {request.output, request.csv, request.report, request.vertex_errors}) {
         if (path.empty()) continue;
         const std::filesystem::path p(path);
         const std::filesystem::path dir = p.has_parent_path() ? p.parent_path() : ".";
@@ -75,6 +79,15 @@ int build_model(const ModelRequest& request, const TriMesh& object, const Vertic
     document.provenance = std::move(provenance);
 
     write_spharm(request.output, document);
+    if (!request.vertex_errors.empty()) {
+        // At the fitted model, before normalisation: distances in the object's own units.
+        const Vertices fitted = spharm_evaluate(fit.model, sphere);
+        std::string csv = "vertex,error\n";
+        for (Eigen::Index v = 0; v < object.num_vertices(); ++v) {
+            csv += fmt::format("{},{:.17g}\n", v, (fitted.row(v) - object.V.row(v)).norm());
+        }
+        write_file_atomically(request.vertex_errors, csv);
+    }
     if (!request.csv.empty()) write_file_atomically(request.csv, spharm_to_csv(document.model));
 
     const double diagonal = bounding_box_diagonal(object);

@@ -11,16 +11,17 @@
 namespace cald::app {
 
 struct ModelRequest {
-    std::string output;  ///< model file (.json; .csv writes the CSV export only)
-    std::string csv;     ///< optional CSV export beside the model
-    std::string report;  ///< optional JSON report
+    std::string output;         ///< model file (.json; .csv writes the CSV export only)
+    std::string csv;            ///< optional CSV export beside the model
+    std::string report;         ///< optional JSON report
+    std::string vertex_errors;  ///< optional CSV: per-vertex distance to the model
     std::string normalize = "foe";
     bool area_weighted = false;
     int degree = 15;
     bool quiet = false;
 };
 
-/// Registers --degree, --normalize, --area-weighted, --csv, -o and --report.
+/// Registers --degree, --normalize, --area-weighted, --csv, --vertex-errors, -o and --report.
 void add_model_options(CLI::App& command, ModelRequest& request);
 
 /// Fails on the output names before any work is done.

@@ -113,7 +113,9 @@ TEST(CliTest, EverySubcommandHasHelp) {
         EXPECT_EQ(r.code, 0) << sub;
         EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub << r.out;
         // Every subcommand can write a JSON report (STYLE.md).
-        if (!sub.empty()) EXPECT_NE(r.out.find("--report"), std::string::npos) << sub << r.out;
+        if (!sub.empty()) {
+            EXPECT_NE(r.out.find("--report"), std::string::npos) << sub << r.out;
+        }
     }
 }
 
@@ -208,8 +210,9 @@ TEST(CliTest, ShapeWritesANormalisedModelAndTheMap) {
     write_mesh(dir / "b.off", bumpy_ellipsoid());
     const Outcome r = cald(
         "shape " + quote((dir / "b.off").string()) + " -o " + quote((dir / "m.json").string()) +
-        " --degree 8 --sphere-out " + quote((dir / "s.off").string()) + " --csv " +
-        quote((dir / "m.csv").string()) + " --report " + quote((dir / "r.json").string()));
+        " --degree 8 --vertex-errors " + quote((dir / "e.csv").string()) + " --sphere-out " +
+        quote((dir / "s.off").string()) + " --csv " + quote((dir / "m.csv").string()) +
+        " --report " + quote((dir / "r.json").string()));
     ASSERT_EQ(r.code, 0) << r.out << r.err;
     const auto m = nlohmann::json::parse(slurp(dir / "m.json"));
     EXPECT_EQ(m.at("format"), "cald-spharm");
@@ -229,6 +232,19 @@ TEST(CliTest, ShapeWritesANormalisedModelAndTheMap) {
     EXPECT_LT(errors.back().at("mean_relative").get<double>(),
               errors.front().at("mean_relative").get<double>());
     EXPECT_NE(r.out.find("degree 8 model of 642 vertices"), std::string::npos) << r.out;
+    // Per-vertex errors: one row per vertex, and their mean is the report's degree-8 mean.
+    std::ifstream errors_csv(dir / "e.csv");
+    std::string line;
+    std::getline(errors_csv, line);
+    EXPECT_EQ(line, "vertex,error");
+    double sum = 0.0;
+    int rows = 0;
+    while (std::getline(errors_csv, line)) {
+        sum += std::stod(line.substr(line.find(',') + 1));
+        ++rows;
+    }
+    EXPECT_EQ(rows, 642);
+    EXPECT_NEAR(sum / rows, errors.back().at("mean").get<double>(), 1e-12);
 }
 
 TEST(CliTest, SpharmReconstructAndDistanceWorkTogether) {
