@@ -91,6 +91,8 @@ void expect_refused(const std::string& text, const std::string& needle) {
 TEST(SpharmIoTest, RefusesBadFilesAndSaysWhy) {
     expect_refused("", "not valid JSON at byte");
     expect_refused("[1, 2]", "not a JSON object");
+    expect_refused(R"({"format": "cald-spharm", "version": 1, "degree": 0.0319E0420226})",
+                   "not readable JSON");  // overflows a double: found by fuzz_spharm
     expect_refused(R"({"format": "other", "version": 1})", "not \"cald-spharm\"");
     expect_refused(R"({"format": "cald-spharm", "version": 2})", "version 2 is not supported");
     expect_refused(R"({"format": "cald-spharm", "version": 1})", "missing field \"degree\"");

@@ -213,6 +213,9 @@ SpharmDocument spharm_from_json(std::string_view text, const std::string& where)
     } catch (const json::parse_error& e) {
         r.fail(std::string("not valid JSON at byte ") + std::to_string(e.byte) +
                "; a coefficient file is one JSON object");
+    } catch (const json::exception& e) {
+        // A number too large for a double (found by fuzzing), or another limit of the parser.
+        r.fail(std::string("not readable JSON: ") + e.what());
     }
     if (!j.is_object()) r.fail("not a JSON object");
     const std::string format = r.string(r.field(j, "format", ""), "format");
