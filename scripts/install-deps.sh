@@ -11,6 +11,7 @@ packages=(
     zlib1g-dev           # .gz input
     libgiftiio-dev       # GIfTI surfaces
     libpng-dev           # 16-bit PNG geometry images
+    libnifti2-dev        # NIfTI-1/NIfTI-2 label maps (.nii, .nii.gz)
     libcli11-dev nlohmann-json3-dev libfmt-dev   # the command line and its reports
     libgtest-dev libgmock-dev libbenchmark-dev   # tests and benchmarks
 )

@@ -54,7 +54,13 @@ cald_test(test_io
     io/test_roundtrip.cpp
     io/test_spharm_io.cpp
     io/test_stl.cpp
+    io/test_volume_io.cpp
     io/test_vtk.cpp)
+
+cald_test(test_volume
+    volume/test_components.cpp
+    volume/test_surface.cpp
+    volume/test_topology_repair.cpp)
 
 cald_test(test_apps apps/test_cli.cpp)
 target_link_libraries(test_apps PRIVATE nlohmann_json::nlohmann_json)

@@ -2,9 +2,11 @@
 #   core <- sh <- io (coefficient files)
 #   core <- sh <- param
 #   core <- remesh
+#   core <- volume (label maps: voxel topology repair, surface extraction)
 # core and sh depend on Eigen only, param adds CHOLMOD, io adds zlib and libgiftiio; nothing
 # here prints or exits.
-# io also links libpng privately, for geometry images (io/image_io.cpp).
+# io also links libpng privately, for geometry images (io/image_io.cpp), and libnifti2 for label
+# maps (io/volume_io.cpp).
 
 add_library(cald_core
     core/check.cpp
@@ -25,6 +27,7 @@ add_library(cald_io
     io/image_io.cpp
     io/mesh_io.cpp
     io/spharm_io.cpp
+    io/volume_io.cpp
     io/detail/file_bytes.cpp
     io/detail/mesh_builder.cpp
     io/detail/parse.cpp
@@ -39,7 +42,7 @@ add_library(cald_io
 add_library(cald::io ALIAS cald_io)
 target_link_libraries(cald_io PUBLIC cald_core cald_sh
     PRIVATE ZLIB::ZLIB GIFTI::GIFTI nlohmann_json::nlohmann_json cald_warnings)
-target_link_libraries(cald_io PRIVATE PNG::PNG)
+target_link_libraries(cald_io PRIVATE PNG::PNG NIFTI2::NIFTI2)
 
 add_library(cald_sh
     sh/basis.cpp
@@ -71,7 +74,19 @@ add_library(cald_remesh
 add_library(cald::remesh ALIAS cald_remesh)
 target_link_libraries(cald_remesh PUBLIC cald_core PRIVATE cald_warnings)
 
+add_library(cald_volume
+    volume/components.cpp
+    volume/distance_transform.cpp
+    volume/select.cpp
+    volume/simple_point.cpp
+    volume/smooth.cpp
+    volume/surface_nets.cpp
+    volume/topology_repair.cpp
+    volume/voxel_surface.cpp)
+add_library(cald::volume ALIAS cald_volume)
+target_link_libraries(cald_volume PUBLIC cald_core PRIVATE cald_warnings)
+
 # Everything cald offers, for users of the library.
 add_library(cald INTERFACE)
 add_library(cald::cald ALIAS cald)
-target_link_libraries(cald INTERFACE cald_core cald_io cald_sh cald_param cald_remesh)
+target_link_libraries(cald INTERFACE cald_core cald_io cald_sh cald_param cald_remesh cald_volume)
