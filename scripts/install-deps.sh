@@ -12,6 +12,7 @@ packages=(
     libgiftiio-dev       # GIfTI surfaces
     libpng-dev           # 16-bit PNG geometry images
     libnifti2-dev        # NIfTI-1/NIfTI-2 label maps (.nii, .nii.gz)
+    libcgal-dev          # mesh repair and decimation (CGAL Polygon Mesh Processing), outside the core
     libcli11-dev nlohmann-json3-dev libfmt-dev   # the command line and its reports
     libgtest-dev libgmock-dev libbenchmark-dev   # tests and benchmarks
 )

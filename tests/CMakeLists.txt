@@ -62,6 +62,10 @@ cald_test(test_volume
     volume/test_surface.cpp
     volume/test_topology_repair.cpp)
 
-cald_test(test_apps apps/test_cli.cpp)
+cald_test(test_repair
+    repair/test_decimate.cpp
+    repair/test_mesh_repair.cpp)
+
+cald_test(test_apps apps/test_cli.cpp apps/test_cli_repair.cpp)
 target_link_libraries(test_apps PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_apps cald_app)

@@ -10,6 +10,7 @@ add_executable(cald_app
     model_builder.cpp
     morph_command.cpp
     reconstruct_command.cpp
+    repair_command.cpp
     remesh_command.cpp
     shape_command.cpp
     spharm_command.cpp)

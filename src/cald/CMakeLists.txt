@@ -3,6 +3,7 @@
 #   core <- sh <- param
 #   core <- remesh
 #   core <- volume (label maps: voxel topology repair, surface extraction)
+#   core <- repair (mesh repair and decimation, through CGAL; kept out of the core)
 # core and sh depend on Eigen only, param adds CHOLMOD, io adds zlib and libgiftiio; nothing
 # here prints or exits.
 # io also links libpng privately, for geometry images (io/image_io.cpp), and libnifti2 for label
@@ -86,7 +87,16 @@ add_library(cald_volume
 add_library(cald::volume ALIAS cald_volume)
 target_link_libraries(cald_volume PUBLIC cald_core PRIVATE cald_warnings)
 
+# CGAL is header-only here; its Polygon Mesh Processing and edge-collapse simplification stay
+# behind this target so that nothing else includes it.
+add_library(cald_repair
+    repair/decimate.cpp
+    repair/mesh_repair.cpp)
+add_library(cald::repair ALIAS cald_repair)
+target_link_libraries(cald_repair PUBLIC cald_core PRIVATE CGAL::CGAL cald_warnings)
+
 # Everything cald offers, for users of the library.
 add_library(cald INTERFACE)
 add_library(cald::cald ALIAS cald)
-target_link_libraries(cald INTERFACE cald_core cald_io cald_sh cald_param cald_remesh cald_volume)
+target_link_libraries(cald INTERFACE cald_core cald_io cald_sh cald_param cald_remesh cald_volume
+    cald_repair)

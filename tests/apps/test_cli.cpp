@@ -1,46 +1,23 @@
 // The cald program as a user runs it: exit codes, messages, JSON fields, files written.
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "cald/core/shapes.h"
 #include "cald/io/mesh_io.h"
+#include "support/run_cli.h"
 #include "support/test_data.h"
 
 namespace cald {
 namespace {
 
-struct Outcome {
-    int code = -1;
-    std::string out, err;
-};
+using test::Outcome;
+using test::quote;
+using test::slurp;
 
-std::string slurp(const std::filesystem::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    return {(std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()};
-}
-
-std::string quote(const std::string& s) {
-    std::string q = "'";
-    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-}
-
-Outcome cald(const std::string& args) {
-    const test::TempDir dir;
-    const std::string command = quote(CALD_EXECUTABLE) + " " + args + " >" +
-                                quote((dir / "out").string()) + " 2>" +
-                                quote((dir / "err").string()) + " </dev/null";
-    const int status = std::system(command.c_str());
-    Outcome run;
-    run.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    run.out = slurp(dir / "out");
-    run.err = slurp(dir / "err");
-    return run;
-}
+Outcome cald(const std::string& args) { return test::run_cald(args); }
 
 TEST(CliTest, CheckOfAGoodMeshExitsZero) {
     const test::TempDir dir;
