@@ -17,3 +17,7 @@ target_compile_definitions(bench_spharm PRIVATE CALD_SOURCE_DIR="${PROJECT_SOURC
 add_executable(bench_remesh bench_remesh.cpp)
 target_link_libraries(bench_remesh PRIVATE cald::cald cald_warnings)
 target_compile_definitions(bench_remesh PRIVATE CALD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(bench_surface bench_surface.cpp)
+target_link_libraries(bench_surface PRIVATE cald::cald cald_warnings)
+target_compile_definitions(bench_surface PRIVATE CALD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -66,6 +66,6 @@ cald_test(test_repair
     repair/test_decimate.cpp
     repair/test_mesh_repair.cpp)
 
-cald_test(test_apps apps/test_cli.cpp apps/test_cli_repair.cpp)
+cald_test(test_apps apps/test_cli.cpp apps/test_cli_repair.cpp apps/test_cli_surface.cpp)
 target_link_libraries(test_apps PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_apps cald_app)

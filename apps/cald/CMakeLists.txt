@@ -13,7 +13,9 @@ add_executable(cald_app
     repair_command.cpp
     remesh_command.cpp
     shape_command.cpp
-    spharm_command.cpp)
+    spharm_command.cpp
+    surface_command.cpp
+    surface_runner.cpp)
 set_target_properties(cald_app PROPERTIES OUTPUT_NAME cald)
 target_link_libraries(cald_app PRIVATE cald::cald CLI11::CLI11 nlohmann_json::nlohmann_json
     fmt::fmt cald_warnings)

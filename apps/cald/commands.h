@@ -29,6 +29,7 @@ void add_distance_command(CLI::App& app, Action& action);
 void add_remesh_command(CLI::App& app, Action& action);
 void add_morph_command(CLI::App& app, Action& action);
 void add_repair_command(CLI::App& app, Action& action);
+void add_surface_command(CLI::App& app, Action& action);
 /// geometry-image and geometry-image-mesh.
 void add_geometry_image_command(CLI::App& app, Action& action);
 

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
     add_morph_command(app, action);
     add_geometry_image_command(app, action);
     add_repair_command(app, action);
+    add_surface_command(app, action);
 
     try {
         app.parse(argc, argv);

@@ -25,10 +25,10 @@ MapRun run_map(MapRequest& request) {
     const auto elapsed = [&] {
         return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     };
-    const LoadedMesh loaded = read_mesh(request.mesh);
+    const TriMesh input = request.surface ? *request.surface : read_mesh(request.mesh).mesh;
     MapRun run;
     run.seconds_read = elapsed();
-    const GenusZeroMesh mesh(loaded.mesh);  // throws InvalidMeshError: exit 3 before any work
+    const GenusZeroMesh mesh(input);  // throws InvalidMeshError: exit 3 before any work
     run.reoriented = mesh.reoriented();
     run.input_vertices = mesh.mesh().num_vertices();
     run.input_faces = mesh.mesh().num_faces();

@@ -2,6 +2,7 @@
 // Running the spherical map for a command: the progress line, the mesh to write and the JSON
 // report. Shared by `cald map` and `cald shape`, so both report a map the same way.
 
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -12,7 +13,10 @@
 namespace cald::app {
 
 struct MapRequest {
-    std::string mesh;    ///< input path
+    std::string mesh;  ///< input path
+    /// The mesh itself when it did not come from a mesh file (a label map's surface); then
+    /// `mesh` only names where it came from.
+    std::optional<TriMesh> surface;
     std::string output;  ///< sphere path, "" if not written (for the report only)
     std::string method = "cald";
     bool quiet = false;

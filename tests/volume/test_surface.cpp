@@ -194,12 +194,26 @@ TEST(SurfaceNets, StaysWithinHalfAVoxelAndKeepsTheTopology) {
     double worst = 0.0;
     for (Eigen::Index v = 0; v < nets.V.rows(); ++v) {
         const Eigen::Vector3d p = nets.V.row(v).transpose();
-        EXPECT_LE((p - s.anchors.row(v).transpose()).cwiseAbs().maxCoeff(), 0.5 + 1e-12);
+        EXPECT_LE((p - s.anchors.row(v).transpose()).cwiseAbs().maxCoeff(),
+                  SurfaceNetsOptions{}.cell_extent + 1e-12);
         worst = std::max(worst, std::abs((p - Eigen::Vector3d(c, c, c)).norm() - 7.3));
     }
     EXPECT_LT(worst, 0.75);
     // Smoother than the voxel surface: much less area (the staircase is gone).
     EXPECT_LT(surface_area(nets), 0.8 * surface_area(s.mesh));
+}
+
+TEST(SurfaceNets, ThinPartsKeepTheirThickness) {
+    // Gibson's full cell lets a one-voxel part collapse onto its centre; the default quarter
+    // voxel keeps a single voxel a cube at least half a voxel wide.
+    BinaryMask m = empty_mask(3, 3, 3);
+    set(m, 1, 1, 1);
+    const TriMesh nets = surface_nets(voxel_surface(m), m.grid);
+    EXPECT_GT(enclosed_volume(nets), 0.5 * 0.5 * 0.5 - 1e-12);
+    EXPECT_TRUE(check_mesh(nets).can_map_to_sphere);
+    SurfaceNetsOptions o;
+    o.cell_extent = 0.6;
+    EXPECT_THROW((void)surface_nets(voxel_surface(m), m.grid, o), InvalidArgumentError);
 }
 
 TEST(SurfaceNets, TouchingPartsDoNotCollide) {

@@ -19,10 +19,14 @@ TriMesh surface_nets(const VoxelSurface& surface, const VoxelGrid& grid,
     if (!(options.relaxation > 0.0 && options.relaxation <= 1.0))
         throw InvalidArgumentError("surface_nets: relaxation is " +
                                    std::to_string(options.relaxation) + ", it must lie in (0, 1]");
-    if (!(options.separation >= 0.0 && options.separation < 0.5))
+    if (!(options.cell_extent > 0.0 && options.cell_extent <= 0.5))
+        throw InvalidArgumentError("surface_nets: cell_extent is " +
+                                   std::to_string(options.cell_extent) +
+                                   " voxels, it must lie in (0, 0.5]");
+    if (!(options.separation >= 0.0 && options.separation < options.cell_extent))
         throw InvalidArgumentError("surface_nets: separation is " +
                                    std::to_string(options.separation) +
-                                   " voxels, it must lie in [0, 0.5)");
+                                   " voxels, it must lie in [0, cell_extent)");
     const Eigen::Index nv = surface.mesh.V.rows();
     if (surface.index_points.rows() != nv || surface.anchors.rows() != nv ||
         surface.separations.rows() != nv)
@@ -33,9 +37,10 @@ TriMesh surface_nets(const VoxelSurface& surface, const VoxelGrid& grid,
     const Topology topology(surface.mesh);
     const Adjacency& neighbours = topology.vertex_neighbors();
     Eigen::Matrix<double, Eigen::Dynamic, 3> p = surface.index_points, next(nv, 3);
+    const double h = options.cell_extent;
     const auto constrain = [&](Eigen::Index v, Eigen::RowVector3d x) {
         const Eigen::RowVector3d anchor = surface.anchors.row(v);
-        for (int a = 0; a < 3; ++a) x[a] = std::clamp(x[a], anchor[a] - 0.5, anchor[a] + 0.5);
+        for (int a = 0; a < 3; ++a) x[a] = std::clamp(x[a], anchor[a] - h, anchor[a] + h);
         const Eigen::RowVector3d n = surface.separations.row(v);
         if (n.squaredNorm() > 0.0) {
             // Half-space of the vertex's own part: (x - anchor) . n >= separation. Projecting
@@ -43,7 +48,7 @@ TriMesh surface_nets(const VoxelSurface& surface, const VoxelGrid& grid,
             // faces, where the half-space boundary is well inside for unit n along a diagonal.
             const double depth = (x - anchor).dot(n);
             if (depth < options.separation) x += (options.separation - depth) * n;
-            for (int a = 0; a < 3; ++a) x[a] = std::clamp(x[a], anchor[a] - 0.5, anchor[a] + 0.5);
+            for (int a = 0; a < 3; ++a) x[a] = std::clamp(x[a], anchor[a] - h, anchor[a] + h);
         }
         return x;
     };
