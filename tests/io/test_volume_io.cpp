@@ -652,6 +652,15 @@ TEST(VolumeIoTest, BadGeometryIsRefusedNamingTheField) {
     n.srow = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0};
     save(path, encode(n));
     (void)read_error(path, "the affine (from the sform) is singular");
+    // Found by fuzz_volume: an offset of 3e231 mm (3e30 here, as float32 holds it), where
+    // neighbouring voxels coincide in double precision and every voxel face had zero area; and
+    // voxels too small to have an area.
+    n.srow = {0.5, 0, 0, -3.0e30, 0, 1, 0, 0, 0, 0, 2, 0};
+    save(path, encode(n));
+    (void)read_error(path, "mm from the origin");
+    n.srow = {1e-9, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+    save(path, encode(n));
+    (void)read_error(path, "cald reads voxels between 1e-6 and 1e6 mm");
     // With an sform, a bad pixdim is only a note.
     n.srow = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
     n.pixdim[2] = 0.0;

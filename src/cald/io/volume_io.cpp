@@ -416,6 +416,18 @@ class Reader {
                  ") is singular: its voxels have no volume");
         }
         for (int d = 0; d < 3; ++d) info->spacing[static_cast<std::size_t>(d)] = norms(d);
+        // Beyond these, doubles cannot resolve one voxel from the next (a voxel of 0.5 mm at
+        // 1e231 mm), or areas underflow: a corrupt header, not an image.
+        if (norms.minCoeff() < 1e-6 || norms.maxCoeff() > 1e6) {
+            fail("the affine (from the " + info->affine_source + ") gives voxels of " +
+                 std::to_string(norms.minCoeff()) + " to " + std::to_string(norms.maxCoeff()) +
+                 " mm; cald reads voxels between 1e-6 and 1e6 mm");
+        }
+        if (A.topRightCorner<3, 1>().cwiseAbs().maxCoeff() > 1e9) {
+            fail("the affine (from the " + info->affine_source + ") puts the image " +
+                 std::to_string(A.topRightCorner<3, 1>().cwiseAbs().maxCoeff()) +
+                 " mm from the origin; cald reads images within 1e9 mm of it");
+        }
 
         if (raw.sform_code > 0 && raw.qform_code > 0) {
             // Tools disagree on which to prefer (nibabel and FSL take the sform, ITK the qform),
