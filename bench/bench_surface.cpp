@@ -25,6 +25,7 @@
 #include "cald/param/cald.h"
 #include "cald/repair/decimate.h"
 #include "cald/volume/select.h"
+#include "cald/volume/smooth.h"
 #include "cald/volume/surface_nets.h"
 #include "cald/volume/topology_repair.h"
 #include "cald/volume/voxel_surface.h"
@@ -136,9 +137,13 @@ int main(int argc, char** argv) {
                     mesh = cald::decimate(mesh, {target});
                 const std::size_t floor =
                     target > 0 ? std::min(min_vertices, target) : min_vertices;
-                if (static_cast<std::size_t>(mesh.num_vertices()) < floor)
+                if (static_cast<std::size_t>(mesh.num_vertices()) < floor) {
                     mesh = cald::refine_mesh(mesh, std::numeric_limits<double>::infinity(),
                                              static_cast<Eigen::Index>(floor), 6);
+                    cald::TaubinOptions taubin;  // as cald surface does
+                    taubin.iterations = 20;
+                    mesh = cald::taubin_smooth(mesh, taubin);
+                }
                 const double decimate_s = seconds_since(t);
                 total_surface += repair_s + extract_s + decimate_s;
                 const cald::MeshReport check = cald::check_mesh(mesh);

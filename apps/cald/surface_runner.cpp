@@ -59,38 +59,41 @@ std::string labels_text(const std::vector<std::int32_t>& labels) {
     return s;
 }
 
+std::string count(long long n, const char* one, const char* many = nullptr) {
+    const std::string noun = n == 1 ? one : many ? many : std::string(one) + "s";
+    return fmt::format("{} {}", n, noun);
+}
+
 std::string repair_text(const TopologyRepairReport& r) {
-    std::string s = fmt::format(
-        "  topology: {} voxels, {} components, {} cavities, {} handles, "
-        "Euler number {}\n",
-        r.before.voxels, r.before.components, r.before.cavities, r.before.handles,
-        r.before.euler_number);
+    const auto state = [](const MaskTopology& t) {
+        return fmt::format("{}, {}, {}, Euler number {}", count(t.components, "component"),
+                           count(t.cavities, "cavity", "cavities"), count(t.handles, "handle"),
+                           t.euler_number);
+    };
+    std::string s = fmt::format("  topology: {} voxels, {}\n", r.before.voxels, state(r.before));
     if (r.components_dropped > 0)
-        s += fmt::format("  kept the largest component, dropped {} ({} voxels)\n",
-                         r.components_dropped, r.component_voxels_removed);
+        s += fmt::format("  kept the largest component, dropped {} ({})\n", r.components_dropped,
+                         count(r.component_voxels_removed, "voxel"));
     if (r.cavities_filled > 0)
-        s += fmt::format("  filled {} cavities ({} voxels)\n", r.cavities_filled,
-                         r.cavity_voxels_added);
+        s += fmt::format("  filled {} ({})\n", count(r.cavities_filled, "cavity", "cavities"),
+                         count(r.cavity_voxels_added, "voxel"));
     if (r.handle_method == "cut")
-        s += fmt::format("  cut {} handles: removed {} voxels{}\n", r.handles_found,
-                         r.handle_voxels_removed,
+        s += fmt::format("  cut {}: removed {}{}\n", count(r.handles_found, "handle"),
+                         count(r.handle_voxels_removed, "voxel"),
                          r.fill_would_change >= 0
                              ? fmt::format(" (filling would have added {})", r.fill_would_change)
                              : "");
     else if (r.handle_method == "fill")
-        s += fmt::format("  filled {} tunnels: added {} voxels{}\n", r.handles_found,
-                         r.tunnel_voxels_added,
+        s += fmt::format("  filled {}: added {}{}\n", count(r.handles_found, "tunnel"),
+                         count(r.tunnel_voxels_added, "voxel"),
                          r.cut_would_change >= 0
                              ? fmt::format(" (cutting would have removed {})", r.cut_would_change)
                              : "");
     else if (r.handle_method == "left")
-        s += fmt::format("  left {} handles (--handles none)\n", r.handles_found);
+        s += fmt::format("  left {} (--handles none)\n", count(r.handles_found, "handle"));
     for (const std::string& note : r.notes) s += "  note: " + note + "\n";
-    s += fmt::format(
-        "  repaired: {} voxels (+{} -{}), {} component, {} cavities, {} handles, "
-        "Euler number {}\n",
-        r.after.voxels, r.voxels_added, r.voxels_removed, r.after.components, r.after.cavities,
-        r.after.handles, r.after.euler_number);
+    s += fmt::format("  repaired: {} voxels (+{} -{}), {}\n", r.after.voxels, r.voxels_added,
+                     r.voxels_removed, state(r.after));
     return s;
 }
 
@@ -194,9 +197,15 @@ SurfaceRun extract_surface(const LoadedLabelMap& loaded, const std::vector<std::
     const std::size_t floor = request.target_vertices > 0
                                   ? std::min(request.min_vertices, request.target_vertices)
                                   : request.min_vertices;
-    if (floor > 0 && static_cast<std::size_t>(mesh.num_vertices()) < floor)
+    if (floor > 0 && static_cast<std::size_t>(mesh.num_vertices()) < floor) {
         mesh = refine_mesh(mesh, std::numeric_limits<double>::infinity(),
                            static_cast<Eigen::Index>(floor), 6);
+        // Subdivision leaves the new vertices on the old flat faces, which the map handles
+        // badly (a 10-voxel label: 121 flipped triangles, 0 once smoothed); round them off.
+        TaubinOptions taubin;
+        taubin.iterations = 20;
+        mesh = taubin_smooth(mesh, taubin);
+    }
     const double seconds_total = elapsed();
 
     const MeshReport check = check_mesh(mesh);

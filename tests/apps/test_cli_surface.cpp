@@ -55,8 +55,8 @@ TEST(CliSurface, OneLabelGivesAMappableSurfaceAndAReport) {
                      quote(dir / (std::string(method) + "_mask.nii")));
         ASSERT_EQ(r.code, 0) << r.out << r.err;
         EXPECT_NE(r.out.find("dropped 1"), std::string::npos) << r.out;
-        EXPECT_NE(r.out.find("filled 1 cavities"), std::string::npos) << r.out;
-        EXPECT_NE(r.out.find("cut 1 handles"), std::string::npos) << r.out;
+        EXPECT_NE(r.out.find("filled 1 cavity (1 voxel)"), std::string::npos) << r.out;
+        EXPECT_NE(r.out.find("cut 1 handle: removed 1 voxel"), std::string::npos) << r.out;
         const MeshReport check = check_mesh(read_mesh(out).mesh);
         EXPECT_TRUE(check.can_map_to_sphere);
         EXPECT_EQ(check.orientation, "outward");
@@ -78,8 +78,9 @@ TEST(CliSurface, OneLabelGivesAMappableSurfaceAndAReport) {
 TEST(CliSurface, VoxelSurfaceSitsAtThePhysicalPositions) {
     const test::TempDir dir;
     write_label_map(dir / "labels.nii", two_label_map());
-    const test::Outcome r = run_cald("surface " + quote(dir / "labels.nii") +
-                                     " --label 2 --method voxel -o " + quote(dir / "b.off"));
+    const test::Outcome r =
+        run_cald("surface " + quote(dir / "labels.nii") +
+                 " --label 2 --method voxel --min-vertices 0 -o " + quote(dir / "b.off"));
     ASSERT_EQ(r.code, 0) << r.err;
     const TriMesh mesh = read_mesh(dir / "b.off").mesh;
     // Voxel faces lie on half-integer index planes: x = 10 + 0.5 (i +- 0.5), and so on.
@@ -88,6 +89,15 @@ TEST(CliSurface, VoxelSurfaceSitsAtThePhysicalPositions) {
     EXPECT_NEAR(hi[0], 10.0 + 0.5 * (25 + 0.5), 1e-9);
     EXPECT_NEAR(lo[2], 5.0 + 1.5 * (4 - 0.5), 1e-9);
     EXPECT_NEAR(hi[2], 5.0 + 1.5 * (8 + 0.5), 1e-9);
+
+    // By default a structure this small is subdivided (and smoothed) to at least 1000 vertices.
+    const test::Outcome fine = run_cald("surface " + quote(dir / "labels.nii") +
+                                        " --label 2 --method voxel -o " + quote(dir / "f.off"));
+    ASSERT_EQ(fine.code, 0) << fine.err;
+    EXPECT_NE(fine.out.find("subdivided to"), std::string::npos) << fine.out;
+    const TriMesh refined = read_mesh(dir / "f.off").mesh;
+    EXPECT_GE(refined.num_vertices(), 1000);
+    EXPECT_TRUE(check_mesh(refined).can_map_to_sphere);
 }
 
 TEST(CliSurface, AllLabelsWritesOneSurfacePerLabel) {
