@@ -56,6 +56,10 @@ TEST(MeshIoTest, FormatIsChosenByExtensionOrFreeSurferName) {
     const std::string what = expect_io_error([] { (void)format_from_path("notes.txt"); });
     EXPECT_NE(what.find("notes.txt"), std::string::npos) << what;
     EXPECT_NE(what.find(".off"), std::string::npos) << what;
+    // A label map given where a mesh is expected says which command takes it.
+    const std::string image = expect_io_error([] { (void)format_from_path("mask.nii.gz"); });
+    EXPECT_NE(image.find("is an image, not a mesh"), std::string::npos) << image;
+    EXPECT_NE(image.find("cald surface"), std::string::npos) << image;
 }
 
 TEST(MeshIoTest, MissingFileFolderAndEmptyFileAreIoErrors) {

@@ -68,6 +68,12 @@ MeshFormat format_from_path(const std::filesystem::path& path) {
     for (const std::string_view suffix : freesurfer_suffixes) {
         if (ends_with(name, suffix)) return MeshFormat::freesurfer;
     }
+    if (ends_with(name, ".nii") || ends_with(name, ".mgz") || ends_with(name, ".nrrd") ||
+        ends_with(name, ".mha"))
+        throw IoError("format_from_path: " + path.string() +
+                      " is an image, not a mesh; turn a label map into a surface with `cald "
+                      "surface` (NIfTI .nii, .nii.gz), or give it to `cald shape`, which does "
+                      "that first");
     throw IoError("format_from_path: " + path.string() +
                   ": unknown mesh format; use one of .off .obj .ply .stl .vtk .gii .byu, a "
                   "FreeSurfer surface name (lh.white, rh.pial, *.sphere, ...), optionally + .gz");
