@@ -8,22 +8,13 @@
 
 #include "cald/core/check.h"
 #include "cald/core/errors.h"
+#include "cald/core/geometry.h"
 #include "cald/core/shapes.h"
 #include "cald/io/mesh_io.h"
 #include "support/test_data.h"
 
 namespace cald {
 namespace {
-
-double volume(const TriMesh& m) {
-    double v = 0.0;
-    for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
-        const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)),
-                              c = m.V.row(m.F(f, 2));
-        v += a.dot(b.cross(c)) / 6.0;
-    }
-    return v;
-}
 
 class DecimatePlacementTest : public ::testing::TestWithParam<DecimatePlacement> {};
 
@@ -40,7 +31,7 @@ TEST_P(DecimatePlacementTest, IcosphereKeepsGenusZeroOrientationAndVolume) {
     EXPECT_EQ(r.genus, 0);
     EXPECT_EQ(r.boundary_edges, 0u);
     EXPECT_EQ(r.orientation, "outward");
-    EXPECT_NEAR(volume(small) / volume(sphere), 1.0, 0.03);
+    EXPECT_NEAR(signed_volume(small) / signed_volume(sphere), 1.0, 0.03);
     // Still on the sphere, roughly: the shape has not shrunk or bulged.
     const Eigen::ArrayXd radius = small.V.rowwise().norm().array();
     EXPECT_GT(radius.minCoeff(), 0.97);
@@ -136,7 +127,7 @@ TEST(DecimateRealDataTest, BunnyKeepsItsTopologyAndShape) {
     const MeshReport r = check_mesh(small);
     EXPECT_TRUE(r.can_map_to_sphere) << describe_problems(r);
     EXPECT_LE(small.num_vertices(), 3000);
-    EXPECT_NEAR(volume(small) / volume(bunny), 1.0, 0.02);
+    EXPECT_NEAR(signed_volume(small) / signed_volume(bunny), 1.0, 0.02);
 }
 
 }  // namespace

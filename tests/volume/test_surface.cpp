@@ -23,16 +23,6 @@ using test::empty_mask;
 using test::fill_box;
 using test::set;
 
-double enclosed_volume(const TriMesh& m) {
-    double v = 0.0;
-    for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
-        const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)),
-                              c = m.V.row(m.F(f, 2));
-        v += a.dot(b.cross(c)) / 6.0;
-    }
-    return v;
-}
-
 /// The surface is closed, manifold and consistently oriented outward, with Euler characteristic
 /// twice the mask's Euler number (one sphere per component and per cavity, a handle per tunnel).
 void expect_surface_of(const BinaryMask& m, const VoxelSurface& s) {
@@ -46,7 +36,7 @@ void expect_surface_of(const BinaryMask& m, const VoxelSurface& s) {
     EXPECT_TRUE(r.consistently_oriented);
     EXPECT_EQ(r.euler_characteristic, 2 * t.euler_number);
     EXPECT_EQ(r.components, static_cast<std::size_t>(t.components + t.cavities));
-    EXPECT_GT(enclosed_volume(s.mesh), 0.0);
+    EXPECT_GT(signed_volume(s.mesh), 0.0);
 }
 
 TEST(VoxelSurface, SingleVoxelIsACube) {
@@ -55,7 +45,7 @@ TEST(VoxelSurface, SingleVoxelIsACube) {
     const VoxelSurface s = voxel_surface(m);
     EXPECT_EQ(s.mesh.V.rows(), 8);
     EXPECT_EQ(s.mesh.F.rows(), 12);
-    EXPECT_NEAR(enclosed_volume(s.mesh), 1.0, 1e-12);
+    EXPECT_NEAR(signed_volume(s.mesh), 1.0, 1e-12);
     EXPECT_TRUE(check_mesh(s.mesh).can_map_to_sphere);
 }
 
@@ -63,7 +53,7 @@ TEST(VoxelSurface, BoxVolumeAndAreaAreExact) {
     BinaryMask m = empty_mask(8, 7, 6);
     fill_box(m, 1, 1, 1, 5, 4, 3);
     const VoxelSurface s = voxel_surface(m);
-    EXPECT_NEAR(enclosed_volume(s.mesh), 5.0 * 4 * 3, 1e-9);
+    EXPECT_NEAR(signed_volume(s.mesh), 5.0 * 4 * 3, 1e-9);
     EXPECT_NEAR(surface_area(s.mesh), 2.0 * (5 * 4 + 4 * 3 + 5 * 3), 1e-9);
     EXPECT_TRUE(check_mesh(s.mesh).can_map_to_sphere);
     EXPECT_EQ(s.split_corners, 0);
@@ -158,7 +148,7 @@ TEST(VoxelSurface, AnisotropicAffinePlacesVerticesAtPhysicalPositions) {
             best = std::min(best, (s.mesh.V.row(v).transpose() - want).norm());
         EXPECT_LT(best, 1e-12) << "corner " << c;
     }
-    EXPECT_NEAR(enclosed_volume(s.mesh), 0.5 * 1.0 * 2.5, 1e-12);
+    EXPECT_NEAR(signed_volume(s.mesh), 0.5 * 1.0 * 2.5, 1e-12);
 }
 
 TEST(VoxelSurface, LeftHandedAffineStillFacesOutward) {
@@ -166,7 +156,7 @@ TEST(VoxelSurface, LeftHandedAffineStillFacesOutward) {
     fill_box(m, 1, 1, 1, 3, 4, 2);
     m.grid.index_to_world.diagonal() << -0.8, 1.0, 1.2, 1.0;  // radiological x
     const VoxelSurface s = voxel_surface(m);
-    EXPECT_NEAR(enclosed_volume(s.mesh), 3 * 4 * 2 * 0.8 * 1.2, 1e-9);
+    EXPECT_NEAR(signed_volume(s.mesh), 3 * 4 * 2 * 0.8 * 1.2, 1e-9);
     EXPECT_EQ(check_mesh(s.mesh).orientation, "outward");
 }
 
@@ -209,7 +199,7 @@ TEST(SurfaceNets, ThinPartsKeepTheirThickness) {
     BinaryMask m = empty_mask(3, 3, 3);
     set(m, 1, 1, 1);
     const TriMesh nets = surface_nets(voxel_surface(m), m.grid);
-    EXPECT_GT(enclosed_volume(nets), 0.5 * 0.5 * 0.5 - 1e-12);
+    EXPECT_GT(signed_volume(nets), 0.5 * 0.5 * 0.5 - 1e-12);
     EXPECT_TRUE(check_mesh(nets).can_map_to_sphere);
     SurfaceNetsOptions o;
     o.cell_extent = 0.6;
@@ -230,11 +220,11 @@ TEST(SurfaceNets, TouchingPartsDoNotCollide) {
 TEST(TaubinSmooth, KeepsTheVolumeOfABall) {
     const BinaryMask m = test::ball_mask(25, 9.0);
     const VoxelSurface s = voxel_surface(m);
-    const double before = enclosed_volume(s.mesh);
+    const double before = signed_volume(s.mesh);
     TaubinOptions o;
     o.iterations = 20;
     const TriMesh smooth = taubin_smooth(s.mesh, o);
-    EXPECT_NEAR(enclosed_volume(smooth) / before, 1.0, 0.03);
+    EXPECT_NEAR(signed_volume(smooth) / before, 1.0, 0.03);
     EXPECT_LT(surface_area(smooth), surface_area(s.mesh));
     EXPECT_TRUE(check_mesh(smooth).can_map_to_sphere);
 }
