@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job on a mesh the repository ships: read it, check that it can be mapped to the
-# sphere, map it (CALD), describe it by a degree-15 SPHARM model, reconstruct that model and
-# measure how far it is from the original, remesh it on a level-4 icosphere and write its
+# sphere, map it (one-to-one, near area-preserving), describe it by a degree-15 SPHARM model,
+# reconstruct that model and measure how far it is from the original, remesh it on a level-4 icosphere and write its
 # geometry image. Installs what it needs and builds cald first.
 set -euo pipefail
 cd "$(dirname "$0")/.."

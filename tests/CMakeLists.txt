@@ -32,6 +32,7 @@ cald_test(test_sh
     sh/test_spharm_real.cpp)
 
 cald_test(test_param
+    param/test_authalic.cpp
     param/test_cald.cpp
     param/test_metrics.cpp)
 

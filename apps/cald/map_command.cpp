@@ -4,7 +4,10 @@
 
 #include <chrono>
 #include <iostream>
+#include <optional>
+#include <string>
 
+#include "cald/core/errors.h"
 #include "cald/core/sphere.h"
 #include "cald/io/files.h"
 #include "cald/io/mesh_io.h"
@@ -20,6 +23,7 @@ struct MapOptions {
     std::string report;
     std::string coordinates;
     std::string object_output;
+    std::optional<int> max_iterations;
 };
 
 std::string coordinates_csv(const Vertices& points) {
@@ -40,6 +44,17 @@ int run_map_command(MapOptions& options) {
     // Fail on the output names before any work.
     (void)format_from_path(request.output);
     if (!options.object_output.empty()) (void)format_from_path(options.object_output);
+    if (request.method == "authalic") {
+        if (!request.cald.global_smoothing || !request.cald.local_smoothing) {
+            throw InvalidArgumentError(
+                "cald map: --no-global and --no-local are ablations of --method cald (the "
+                "paper's algorithm); the authalic method has no such steps");
+        }
+        if (options.max_iterations) request.authalic.max_iterations = *options.max_iterations;
+        if (request.cald.init_only) request.authalic.max_iterations = 0;
+    } else if (options.max_iterations) {
+        request.cald.max_iterations = *options.max_iterations;
+    }
     const MapRun run = run_map(request);
 
     if (!options.object_output.empty()) write_mesh(options.object_output, run.object);
@@ -51,19 +66,18 @@ int run_map_command(MapOptions& options) {
         write_file_atomically(options.report, dump(map_report(request, run, elapsed())));
     }
 
-    const DistortionMetrics& a = run.result.initial_metrics;
+    const DistortionMetrics& a = run.initial_metrics;
     const DistortionMetrics& b = run.written_metrics;
     std::cout << fmt::format(
         "{}: {} vertices, {} faces, {} iterations{}\n"
         "  initial  Ca {:.4f}  Ca_obj {:.4f}  Cs {:.4f}  Cws {:.3f}  flips {}\n"
         "  final    Ca {:.4f}  Ca_obj {:.4f}  Cs {:.4f}  Cws {:.3f}  flips {}\n"
         "  wrote {} in {:.2f} s\n",
-        request.mesh, run.input_vertices, run.input_faces, run.result.iterations,
-        run.result.converged ? " (converged)" : "", a.area_distortion,
-        a.area_distortion_object_weighted, a.length_distortion, a.worst_length_distortion,
-        a.flipped_triangles, b.area_distortion, b.area_distortion_object_weighted,
-        b.length_distortion, b.worst_length_distortion, b.flipped_triangles, request.output,
-        elapsed());
+        request.mesh, run.input_vertices, run.input_faces, run.iterations,
+        run.converged ? " (converged)" : "", a.area_distortion, a.area_distortion_object_weighted,
+        a.length_distortion, a.worst_length_distortion, a.flipped_triangles, b.area_distortion,
+        b.area_distortion_object_weighted, b.length_distortion, b.worst_length_distortion,
+        b.flipped_triangles, request.output, elapsed());
     return exit_ok;
 }
 
@@ -73,7 +87,7 @@ void add_map_command(CLI::App& app, Action& action) {
     auto options = std::make_shared<MapOptions>();
     CaldOptions& c = options->request.cald;
     CLI::App* cmd = app.add_subcommand(
-        "map", "Map a closed genus-zero mesh onto the unit sphere (CALD, Shen & Makedon 2006)");
+        "map", "Map a closed genus-zero mesh one-to-one onto the unit sphere (authalic or CALD)");
     cmd->add_option("mesh", options->request.mesh, "Input mesh (any format cald reads)")
         ->required();
     cmd->add_option("-o,--output", options->request.output,
@@ -88,8 +102,24 @@ void add_map_command(CLI::App& app, Action& action) {
         ->check(CLI::PositiveNumber);
     cmd->add_option("--object-out", options->object_output,
                     "Write the object mesh that matches the sphere (refined with --max-edge)");
-    cmd->add_option("--method", options->request.method, "Mapping method")
-        ->check(CLI::IsMember({"cald"}))
+    cmd->add_option("--method", options->request.method,
+                    "authalic: bijective by construction, near area-preserving (default); "
+                    "cald: the paper's algorithm, as published")
+        ->check(CLI::IsMember({"authalic", "cald"}))
+        ->capture_default_str();
+    AuthalicOptions& au = options->request.authalic;
+    cmd->add_option("--shape-weight", au.shape_weight,
+                    "authalic: weight of the angle (conformal) term against the area term; "
+                    "larger keeps Cs lower, smaller keeps Ca lower")
+        ->check(CLI::Range(0.0, 1e3))
+        ->capture_default_str();
+    cmd->add_option("--tolerance", au.tolerance,
+                    "authalic: stop when the energy falls by less than this fraction over "
+                    "--window iterations")
+        ->check(CLI::Range(0.0, 1.0))
+        ->capture_default_str();
+    cmd->add_option("--window", au.window, "authalic: iterations over which --tolerance is judged")
+        ->check(CLI::Range(1, 100000))
         ->capture_default_str();
     cmd->add_flag(
         "--no-global", [&c](std::int64_t) { c.global_smoothing = false; },
@@ -97,13 +127,15 @@ void add_map_command(CLI::App& app, Action& action) {
     cmd->add_flag(
         "--no-local", [&c](std::int64_t) { c.local_smoothing = false; },
         "Ablation: no local smoothing (Algorithm 2)");
-    cmd->add_flag("--init-only", c.init_only, "Stop after the initial map (Algorithm 1)");
+    cmd->add_flag("--init-only", c.init_only,
+                  "Stop after the initial map (cald: Algorithm 1; authalic: the Tutte start)");
     cmd->add_option("--local-steps", c.local_steps, "Local sweeps per iteration (paper: 10)")
         ->check(CLI::Range(0, 1000))
         ->capture_default_str();
-    cmd->add_option("--max-iterations", c.max_iterations, "Most iterations")
-        ->check(CLI::Range(0, 100000))
-        ->capture_default_str();
+    cmd->add_option("--max-iterations", options->max_iterations,
+                    "Most iterations (cald: " + std::to_string(c.max_iterations) +
+                        ", authalic: " + std::to_string(au.max_iterations) + ")")
+        ->check(CLI::Range(0, 1000000));
     cmd->add_option("--patience", c.patience,
                     "Stop when C_F has not decreased for this many iterations (paper: 3)")
         ->check(CLI::Range(1, 1000))

@@ -4,7 +4,13 @@
 
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <iostream>
+#include <numbers>
+#include <optional>
+
+#include "cald/core/geometry.h"
+#include "cald/core/subdivide.h"
 
 #include "cald/io/mesh_io.h"
 
@@ -20,19 +26,10 @@ nlohmann::ordered_json to_json(const DistortionMetrics& m) {
             {"angle_distortion_deg", m.angle_distortion_deg}};
 }
 
-MapRun run_map(MapRequest& request) {
-    const auto start = std::chrono::steady_clock::now();
-    const auto elapsed = [&] {
-        return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    };
-    const TriMesh input = request.surface ? *request.surface : read_mesh(request.mesh).mesh;
-    MapRun run;
-    run.seconds_read = elapsed();
-    const GenusZeroMesh mesh(input);  // throws InvalidMeshError: exit 3 before any work
-    run.reoriented = mesh.reoriented();
-    run.input_vertices = mesh.mesh().num_vertices();
-    run.input_faces = mesh.mesh().num_faces();
+namespace {
 
+template <class Elapsed>
+void map_cald(MapRequest& request, const GenusZeroMesh& mesh, MapRun& run, const Elapsed& elapsed) {
     if (!request.quiet) {
         request.cald.progress = [&](const CaldProgress& p) {
             if (elapsed() < 1.0) return;
@@ -48,6 +45,9 @@ MapRun run_map(MapRequest& request) {
     // With --max-edge the refined mesh is the result (the input's vertices first); a refinement
     // made only because the input was coarse is restricted back to the input's vertices.
     const CaldResult& result = run.result;
+    run.initial_metrics = result.initial_metrics;
+    run.iterations = result.iterations;
+    run.converged = result.converged;
     run.refined_output = request.cald.max_edge > 0.0 && result.refined_object.num_faces() > 0;
     if (run.refined_output) {
         run.sphere.V = result.refined_points;
@@ -59,8 +59,71 @@ MapRun run_map(MapRequest& request) {
         run.sphere.F = mesh.input_faces();
         run.object = mesh.mesh();
     }
-    run.object.F = run.sphere.F;
     run.written_metrics = run.refined_output ? result.final_metrics : result.final_input_metrics;
+}
+
+template <class Elapsed>
+void map_authalic(MapRequest& request, const GenusZeroMesh& mesh, MapRun& run,
+                  const Elapsed& elapsed) {
+    if (!request.quiet) {
+        request.authalic.progress = [&](const AuthalicProgress& p) {
+            if (elapsed() < 1.0) return;
+            std::cerr << fmt::format("\rcald: authalic {:>5}  energy {:.6g}  {:.1f} s   ",
+                                     p.iteration, p.energy, elapsed())
+                      << std::flush;
+        };
+    }
+    // --max-edge: map the refined mesh and write it (the input's vertices first). The
+    // authalic method needs no refinement of coarse meshes.
+    const double max_edge = request.cald.max_edge;
+    std::optional<GenusZeroMesh> refined;
+    if (max_edge > 0.0) {
+        const double scale = std::sqrt(4.0 * std::numbers::pi / surface_area(mesh.mesh()));
+        TriMesh fine = refine_mesh(mesh.mesh(), max_edge / scale, 0);
+        if (fine.num_vertices() > mesh.mesh().num_vertices()) refined.emplace(std::move(fine));
+    }
+    const GenusZeroMesh& target = refined ? *refined : mesh;
+    run.authalic = authalic_map(target, request.authalic);
+    request.authalic.progress = nullptr;
+    if (!request.quiet && elapsed() >= 1.0) std::cerr << "\n";
+
+    const AuthalicResult& result = run.authalic;
+    run.initial_metrics = result.initial_metrics;
+    run.iterations = result.iterations;
+    run.converged = result.converged;
+    run.refined_output = refined.has_value();
+    run.sphere.V = result.points;
+    if (run.refined_output) {
+        run.sphere.F = target.mesh().F;
+        if (mesh.reoriented()) run.sphere.F.col(1).swap(run.sphere.F.col(2));
+    } else {
+        run.sphere.F = mesh.input_faces();
+    }
+    run.object = target.mesh();
+    run.written_metrics = result.final_metrics;
+}
+
+}  // namespace
+
+MapRun run_map(MapRequest& request) {
+    const auto start = std::chrono::steady_clock::now();
+    const auto elapsed = [&] {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
+    const TriMesh input = request.surface ? *request.surface : read_mesh(request.mesh).mesh;
+    MapRun run;
+    run.seconds_read = elapsed();
+    const GenusZeroMesh mesh(input);  // throws InvalidMeshError: exit 3 before any work
+    run.reoriented = mesh.reoriented();
+    run.input_vertices = mesh.mesh().num_vertices();
+    run.input_faces = mesh.mesh().num_faces();
+
+    if (request.method == "authalic") {
+        map_authalic(request, mesh, run, elapsed);
+    } else {
+        map_cald(request, mesh, run, elapsed);
+    }
+    run.object.F = run.sphere.F;
     return run;
 }
 
@@ -74,6 +137,46 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
     j["vertices"] = run.input_vertices;
     j["faces"] = run.input_faces;
     j["reoriented"] = run.reoriented;
+    if (request.method == "authalic") {
+        const AuthalicResult& a = run.authalic;
+        j["seconds"] = {{"read", run.seconds_read},
+                        {"initial", a.seconds_start},
+                        {"factor", a.seconds_factor},
+                        {"optimise", a.seconds_optimise},
+                        {"total", seconds_total}};
+        j["iterations"] = a.iterations;
+        j["converged"] = a.converged;
+        j["initial_map"] = {{"chosen_name", "tutte_" + a.start_projection},
+                            {"puncture_vertex", a.puncture},
+                            {"cut_tree_branches", a.start_branches}};
+        j["initial"] = to_json(a.initial_metrics);
+        j["final"] = to_json(a.final_metrics);
+        j["refined_vertices"] = run.object.num_vertices();
+        j["final_input"] = to_json(run.written_metrics);
+        j["bijectivity"] = {{"certified", a.certificate.bijective()},
+                            {"folded_faces", a.certificate.folded_faces},
+                            {"degree", a.certificate.degree},
+                            {"total_area", a.certificate.total_area}};
+        j["guards"] = {{"folding_steps_refused", a.folding_steps_refused},
+                       {"restarts", a.restarts},
+                       {"start_faces_untangled", a.start_untangled_faces}};
+        nlohmann::ordered_json history = nlohmann::ordered_json::array();
+        for (const AuthalicIteration& it : a.history) {
+            history.push_back(
+                {{"iteration", it.iteration}, {"energy", it.energy}, {"step", it.step}});
+        }
+        j["history"] = history;
+        const auto& o = request.authalic;
+        j["options"] = {{"shape_weight", o.shape_weight},
+                        {"max_iterations", o.max_iterations},
+                        {"tolerance", o.tolerance},
+                        {"window", o.window},
+                        {"memory", o.memory},
+                        {"max_step", o.max_step},
+                        {"preconditioner_shift", o.preconditioner_shift},
+                        {"max_edge", request.cald.max_edge}};
+        return j;
+    }
     j["seconds"] = {{"read", run.seconds_read},
                     {"initial", result.seconds_initial},
                     {"smoothing", result.seconds_smoothing},

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cald/core/genus_zero_mesh.h"
+#include "cald/param/authalic.h"
 #include "cald/param/cald.h"
 
 namespace cald::app {
@@ -17,14 +18,20 @@ struct MapRequest {
     /// The mesh itself when it did not come from a mesh file (a label map's surface); then
     /// `mesh` only names where it came from.
     std::optional<TriMesh> surface;
-    std::string output;  ///< sphere path, "" if not written (for the report only)
-    std::string method = "cald";
+    std::string output;               ///< sphere path, "" if not written (for the report only)
+    std::string method = "authalic";  ///< "authalic" (the default) or "cald" (the paper's)
     bool quiet = false;
-    CaldOptions cald;
+    CaldOptions cald;  ///< --method cald; its max_edge is the refinement of either method
+    AuthalicOptions authalic;
 };
 
 struct MapRun {
-    CaldResult result;
+    CaldResult result;        ///< --method cald
+    AuthalicResult authalic;  ///< --method authalic
+    /// Of the method that ran: the start's metrics, iterations and convergence.
+    DistortionMetrics initial_metrics;
+    int iterations = 0;
+    bool converged = false;
     /// The sphere to write: the input's vertex order and faces (or the refined mesh with
     /// --max-edge), and the object that matches it vertex for vertex.
     TriMesh sphere;

@@ -55,8 +55,7 @@ int run_shape(ShapeCommand& c) {
         const DistortionMetrics& m = run.written_metrics;
         std::cout << fmt::format(
             "{}: mapped in {:.2f} s, {} iterations: Ca {:.4f}  Cs {:.4f}  flips {}\n", c.map.mesh,
-            seconds, run.result.iterations, m.area_distortion, m.length_distortion,
-            m.flipped_triangles);
+            seconds, run.iterations, m.area_distortion, m.length_distortion, m.flipped_triangles);
     }
     SpharmProvenance provenance;
     provenance.mesh = c.map.mesh;
@@ -73,7 +72,7 @@ int run_shape(ShapeCommand& c) {
 void add_shape_command(CLI::App& app, Action& action) {
     auto c = std::make_shared<ShapeCommand>();
     CLI::App* cmd = app.add_subcommand(
-        "shape", "Mesh to shape descriptor: check, CALD map, SPHARM expansion, normalisation");
+        "shape", "Mesh to shape descriptor: check, spherical map, SPHARM expansion, normalisation");
     cmd->add_option("mesh", c->map.mesh,
                     "Input mesh (any format cald reads), or a label map (.nii, .nii.gz) whose "
                     "surface cald surface would extract")
@@ -82,6 +81,9 @@ void add_shape_command(CLI::App& app, Action& action) {
     cmd->add_option("--surface-out", c->surface_output,
                     "Label-map input: also write the extracted surface here");
     cmd->add_option("--sphere-out", c->map.output, "Also write the spherical map here");
+    cmd->add_option("--method", c->map.method, "Mapping method (as cald map --method)")
+        ->check(CLI::IsMember({"authalic", "cald"}))
+        ->capture_default_str();
     cmd->add_option("--max-edge", c->map.cald.max_edge,
                     "Subdivide until no edge is longer than this (object scaled to area 4 pi)")
         ->check(CLI::PositiveNumber);

@@ -58,12 +58,17 @@ target_link_libraries(cald_sh PUBLIC cald_core PRIVATE cald_warnings)
 
 add_library(cald_param
     param/area_ratio.cpp
+    param/authalic.cpp
+    param/authalic_energy.cpp
+    param/bijectivity.cpp
+    param/cut_tree.cpp
     param/cald.cpp
     param/global_smoothing.cpp
     param/harmonic.cpp
     param/initial_map.cpp
     param/local_smoothing.cpp
     param/metrics.cpp
+    param/tutte_map.cpp
     param/untangle.cpp)
 add_library(cald::param ALIAS cald_param)
 target_link_libraries(cald_param PUBLIC cald_core cald_sh PRIVATE CHOLMOD::CHOLMOD cald_warnings)

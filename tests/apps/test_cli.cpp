@@ -124,7 +124,9 @@ TEST(CliTest, MapWritesAUnitSphereMeshWithTheInputFacesAndAReport) {
                               "initial", "final", "initial_map", "history"}) {
         EXPECT_TRUE(j.contains(field)) << field;
     }
-    EXPECT_EQ(j.at("method"), "cald");
+    EXPECT_EQ(j.at("method"), "authalic");
+    EXPECT_TRUE(j.at("bijectivity").at("certified").get<bool>());
+    EXPECT_EQ(j.at("bijectivity").at("degree"), 1);
     EXPECT_TRUE(j.at("reoriented").get<bool>());
     for (const char* metric : {"area_distortion", "area_distortion_object_weighted",
                                "length_distortion", "worst_length_distortion", "flipped_triangles",
@@ -160,11 +162,24 @@ TEST(CliTest, MapRefusesAMeshThatFailsTheCheckBeforeAnyWork) {
 TEST(CliTest, MapAblationsRun) {
     const test::TempDir dir;
     write_mesh(dir / "e.off", ellipsoid({2.0, 1.0, 1.0}, 2));
-    for (const std::string flags : {"--init-only", "--no-global", "--no-local"}) {
-        const Outcome r = cald("map -q " + flags + " " + quote((dir / "e.off").string()) + " -o " +
-                               quote((dir / "s.off").string()));
+    for (const std::string flags : {"--init-only", "--method cald --init-only",
+                                    "--method cald --no-global", "--method cald --no-local"}) {
+        const Outcome r =
+            cald("map -q " + flags + " " + quote((dir / "e.off").string()) + " -o " +
+                 quote((dir / "s.off").string()) + " --report " + quote((dir / "r.json").string()));
         EXPECT_EQ(r.code, 0) << flags << r.err;
+        const auto j = nlohmann::json::parse(slurp(dir / "r.json"));
+        EXPECT_EQ(j.at("method"), flags.find("cald") != std::string::npos ? "cald" : "authalic");
+        if (flags.find("init") != std::string::npos) {
+            EXPECT_EQ(j.at("iterations"), 0) << flags;
+        }
     }
+    // The ablations of the paper's steps mean nothing for the authalic method: a usage error.
+    const Outcome ablation = cald("map -q --no-global " + quote((dir / "e.off").string()) + " -o " +
+                                  quote((dir / "t.off").string()));
+    EXPECT_EQ(ablation.code, 1);
+    EXPECT_NE(ablation.err.find("--method cald"), std::string::npos) << ablation.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "t.off"));
     EXPECT_EQ(cald("map -q --method nope " + quote((dir / "e.off").string()) + " -o " +
                    quote((dir / "s.off").string()))
                   .code,
@@ -198,7 +213,7 @@ TEST(CliTest, ShapeWritesANormalisedModelAndTheMap) {
     EXPECT_EQ(m.at("coefficients").size(), 81u);
     EXPECT_EQ(m.at("basis").at("condon_shortley_phase"), false);
     EXPECT_EQ(m.at("normalization").at("method"), "foe");
-    EXPECT_EQ(m.at("map").at("method"), "cald");
+    EXPECT_EQ(m.at("map").at("method"), "authalic");
     EXPECT_EQ(m.at("map").at("final").at("flipped_triangles"), 0);
     EXPECT_EQ(m.at("fit").at("errors").size(), 9u);
     EXPECT_EQ(read_mesh(dir / "s.off").mesh.num_vertices(), 642);
@@ -233,7 +248,7 @@ TEST(CliTest, SpharmReconstructAndDistanceWorkTogether) {
     const Outcome fit = cald("spharm " + p("b.off") + " " + p("s.off") + " -o " + p("a.json") +
                              " --degree 10 --map-report " + p("map.json"));
     ASSERT_EQ(fit.code, 0) << fit.out << fit.err;
-    EXPECT_EQ(nlohmann::json::parse(slurp(dir / "a.json")).at("map").at("method"), "cald");
+    EXPECT_EQ(nlohmann::json::parse(slurp(dir / "a.json")).at("map").at("method"), "authalic");
     // The same model again, but of the object moved and scaled: FOE removes that.
     TriMesh moved = bumpy_ellipsoid();
     moved.V = (moved.V * 2.0).rowwise() + Eigen::RowVector3d(5.0, -3.0, 1.0);

@@ -34,7 +34,9 @@ TEST(SphereTest, OctantHasAnEighthOfTheSphere) {
 }
 
 TEST(SphereTest, TriangleAreaAgreesWithAtan2AtEveryScale) {
-    // The small-triangle fast path must give the Van Oosterom-Strackee value to rounding.
+    // The small-triangle fast path must give the Van Oosterom-Strackee value to rounding. The
+    // reference is computed in long double from the cancellation-free triple product; the plain
+    // a . (b x c) of three nearly equal unit vectors loses about 1e-5 of its value at size 1e-6.
     std::mt19937 rng(5);
     std::normal_distribution<double> normal;
     for (double size : {1e-6, 1e-3, 0.03, 0.1, 0.2, 0.5, 1.5}) {
@@ -45,9 +47,17 @@ TEST(SphereTest, TriangleAreaAgreesWithAtan2AtEveryScale) {
                 (a + size * Eigen::Vector3d(normal(rng), normal(rng), normal(rng))).normalized();
             const Eigen::Vector3d c =
                 (a + size * Eigen::Vector3d(normal(rng), normal(rng), normal(rng))).normalized();
-            const double det = a.dot(b.cross(c));
-            const double exact = 2.0 * std::atan2(det, 1.0 + a.dot(b) + b.dot(c) + c.dot(a));
-            EXPECT_NEAR(spherical_triangle_area(a, b, c), exact, 4e-16 * std::abs(exact) + 1e-300)
+            using V = Eigen::Matrix<long double, 3, 1>;
+            const V al = a.cast<long double>(), bl = b.cast<long double>(),
+                    cl = c.cast<long double>();
+            const long double det = al.dot((bl - al).cross(cl - al));
+            const double exact = static_cast<double>(
+                2.0L * std::atan2(det, 1.0L + al.dot(bl) + bl.dot(cl) + cl.dot(al)));
+            // Rounding of the triple product is relative to |b - a| |c - a|, not to the area (a
+            // thin triangle has far less area than that).
+            const double conditioning = (b - a).norm() * (c - a).norm();
+            EXPECT_NEAR(spherical_triangle_area(a, b, c), exact,
+                        2e-15 * (std::abs(exact) + conditioning))
                 << size << " " << i;
         }
     }

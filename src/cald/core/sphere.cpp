@@ -21,9 +21,14 @@ Eigen::Vector3d from_spherical(double theta, double phi) {
     return {s * std::cos(phi), s * std::sin(phi), std::cos(theta)};
 }
 
+double spherical_orientation(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                             const Eigen::Vector3d& c) {
+    return a.dot((b - a).cross(c - a));
+}
+
 double spherical_triangle_area(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                const Eigen::Vector3d& c) {
-    const double det = a.dot(b.cross(c));
+    const double det = spherical_orientation(a, b, c);
     const double denominator = 1.0 + a.dot(b) + b.dot(c) + c.dot(a);
     // For the small triangles of a fine map det / denominator is tiny, and the odd Taylor series
     // of atan to t^13 equals atan2 to rounding (the first term left out is below

@@ -14,6 +14,11 @@ namespace cald {
 /// The unit vector at colatitude theta and longitude phi.
 [[nodiscard]] Eigen::Vector3d from_spherical(double theta, double phi);
 
+/// a . (b x c), computed as a . ((b - a) x (c - a)) so that it keeps its relative accuracy for
+/// tiny triangles (the plain triple product of three nearly equal unit vectors cancels): the sign
+/// is the triangle's orientation seen from outside, positive counter-clockwise.
+[[nodiscard]] double spherical_orientation(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                           const Eigen::Vector3d& c);
 /// Signed area of the spherical triangle with unit-vector corners a, b, c (its solid angle),
 /// positive when a, b, c run counter-clockwise seen from outside. Van Oosterom & Strackee (1983):
 /// tan(E / 2) = a . (b x c) / (1 + a . b + b . c + c . a).

@@ -1,6 +1,7 @@
 #include "cald/param/harmonic.h"
 
 #include <Eigen/CholmodSupport>
+#include <Eigen/Geometry>
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <string>
@@ -23,23 +24,51 @@ Eigen::VectorXd inverse_length_weights(const TriMesh& mesh, const Topology& topo
 Eigen::VectorXd solve_harmonic(const Topology& topology, const Eigen::VectorXd& weights,
                                const std::vector<Role>& role, const Eigen::VectorXd& value,
                                const Eigen::VectorXd& extra_rhs) {
+    return solve_harmonic(topology, weights, role, Eigen::MatrixXd(value),
+                          Eigen::MatrixXd(extra_rhs))
+        .col(0);
+}
+
+Eigen::VectorXd positive_cotangent_weights(const TriMesh& mesh, const Topology& topology,
+                                           double floor_fraction) {
+    Eigen::VectorXd w = Eigen::VectorXd::Zero(topology.num_edges());
+    const Faces& fe = topology.face_edges();
+    for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
+        for (int k = 0; k < 3; ++k) {
+            // The angle at corner k is opposite the edge from corner k + 1 to corner k + 2.
+            const Eigen::Vector3d p = mesh.V.row(mesh.F(f, k)).transpose();
+            const Eigen::Vector3d x = mesh.V.row(mesh.F(f, (k + 1) % 3)).transpose() - p;
+            const Eigen::Vector3d y = mesh.V.row(mesh.F(f, (k + 2) % 3)).transpose() - p;
+            const double sine = x.cross(y).norm();
+            if (sine > 0.0) w(fe(f, (k + 1) % 3)) += 0.5 * x.dot(y) / sine;
+        }
+    }
+    const double floor = floor_fraction * w.cwiseAbs().mean();
+    for (Eigen::Index e = 0; e < w.size(); ++e) w(e) = std::max(w(e), floor);
+    return w;
+}
+
+Eigen::MatrixXd solve_harmonic(const Topology& topology, const Eigen::VectorXd& weights,
+                               const std::vector<Role>& role, const Eigen::MatrixXd& value,
+                               const Eigen::MatrixXd& extra_rhs) {
     const auto n = static_cast<Eigen::Index>(role.size());
     std::vector<int> unknown(role.size(), -1);
     int count = 0;
     for (std::size_t v = 0; v < role.size(); ++v) {
         if (role[v] == Role::free) unknown[v] = count++;
     }
-    Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+    const Eigen::Index columns = value.cols();
+    Eigen::MatrixXd x = Eigen::MatrixXd::Zero(n, columns);
     for (Eigen::Index v = 0; v < n; ++v) {
-        if (role[v] == Role::fixed) x(v) = value(v);
+        if (role[v] == Role::fixed) x.row(v) = value.row(v);
     }
     if (count == 0) return x;
 
     std::vector<Eigen::Triplet<double>> triplets;
     triplets.reserve(static_cast<std::size_t>(topology.num_edges()) * 4);
-    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(count);
+    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(count, columns);
     for (Eigen::Index v = 0; v < n; ++v) {
-        if (unknown[v] >= 0) rhs(unknown[v]) = extra_rhs(v);
+        if (unknown[v] >= 0) rhs.row(unknown[v]) = extra_rhs.row(v);
     }
     const auto& edges = topology.edges();
     for (Eigen::Index e = 0; e < edges.rows(); ++e) {
@@ -53,9 +82,9 @@ Eigen::VectorXd solve_harmonic(const Topology& topology, const Eigen::VectorXd& 
             triplets.emplace_back(ua, ub, -w);
             triplets.emplace_back(ub, ua, -w);
         } else if (ua >= 0) {
-            rhs(ua) += w * x(b);
+            rhs.row(ua) += w * x.row(b);
         } else if (ub >= 0) {
-            rhs(ub) += w * x(a);
+            rhs.row(ub) += w * x.row(a);
         }
     }
     Eigen::SparseMatrix<double> A(count, count);
@@ -67,12 +96,12 @@ Eigen::VectorXd solve_harmonic(const Topology& topology, const Eigen::VectorXd& 
                              "-unknown Laplacian system is not positive definite (a part of the "
                              "mesh has no fixed vertex)");
     }
-    const Eigen::VectorXd solution = solver.solve(rhs);
+    const Eigen::MatrixXd solution = solver.solve(rhs);
     if (solver.info() != Eigen::Success || !solution.allFinite()) {
         throw NumericalError("solve_harmonic: the Laplacian solve gave non-finite values");
     }
     for (Eigen::Index v = 0; v < n; ++v) {
-        if (unknown[v] >= 0) x(v) = solution(unknown[v]);
+        if (unknown[v] >= 0) x.row(v) = solution.row(unknown[v]);
     }
     return x;
 }

@@ -29,4 +29,18 @@ enum class Role : unsigned char { free, fixed, dropped };
                                              const Eigen::VectorXd& value,
                                              const Eigen::VectorXd& extra_rhs);
 
+/// The same for several right-hand sides at once (one column each), with one factorization.
+[[nodiscard]] Eigen::MatrixXd solve_harmonic(const Topology& topology,
+                                             const Eigen::VectorXd& weights,
+                                             const std::vector<Role>& role,
+                                             const Eigen::MatrixXd& value,
+                                             const Eigen::MatrixXd& extra_rhs);
+
+/// Cotangent weights (cot a + cot b) / 2 of each edge, raised to at least `floor_fraction` of
+/// their mean absolute value so that every weight is positive (a barycentric, Tutte-type system
+/// then embeds a disk with a convex boundary without folds, whatever the mesh's angles).
+[[nodiscard]] Eigen::VectorXd positive_cotangent_weights(const TriMesh& mesh,
+                                                         const Topology& topology,
+                                                         double floor_fraction = 1e-2);
+
 }  // namespace cald::param_detail

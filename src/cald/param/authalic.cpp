@@ -1,0 +1,203 @@
+// Based on: Nocedal 1980 (L-BFGS two-loop recursion); Neuberger 1997 (Sobolev gradients);
+// Tutte 1963 / Floater 2003 (the start). See authalic.h.
+
+#include "cald/param/authalic.h"
+
+#include <Eigen/CholmodSupport>
+#include <Eigen/Geometry>
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <numbers>
+#include <string>
+
+#include "cald/core/errors.h"
+#include "cald/core/geometry.h"
+#include "cald/param/authalic_energy.h"
+
+namespace cald {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+double dot(const Vertices& a, const Vertices& b) { return (a.array() * b.array()).sum(); }
+
+/// The metric of the descent, L + delta M: the object's cotangent Laplacian (weights made
+/// positive) plus its lumped mass, the object scaled to area 4 pi. Its inverse smooths the
+/// gradient over the surface (a Sobolev gradient), so that a step moves whole regions rather
+/// than single vertices. (Reweighting it by the current area ratios, as the stretch Laplacian
+/// of Yueh et al. 2019 does, was tried: it took more iterations on the shared meshes.)
+Eigen::SparseMatrix<double> sobolev_metric(const TriMesh& mesh, const Eigen::VectorXd& area,
+                                           double shift) {
+    const auto n = mesh.num_vertices();
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(static_cast<std::size_t>(mesh.num_faces() * 12));
+    for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
+        for (int k = 0; k < 3; ++k) {
+            const Eigen::Vector3d p = mesh.V.row(mesh.F(f, k)).transpose();
+            const Eigen::Vector3d x = mesh.V.row(mesh.F(f, (k + 1) % 3)).transpose() - p;
+            const Eigen::Vector3d y = mesh.V.row(mesh.F(f, (k + 2) % 3)).transpose() - p;
+            const double w = std::max(0.5 * x.dot(y) / x.cross(y).norm(), 0.05);
+            const int a = mesh.F(f, (k + 1) % 3), b = mesh.F(f, (k + 2) % 3);
+            t.emplace_back(a, a, w + shift * area(f) / 3.0);
+            t.emplace_back(b, b, w);
+            t.emplace_back(a, b, -w);
+            t.emplace_back(b, a, -w);
+        }
+    }
+    Eigen::SparseMatrix<double> L(n, n);
+    L.setFromTriplets(t.begin(), t.end());
+    return L;
+}
+
+void project_to_tangent(const Vertices& points, Vertices& v) {
+    for (Eigen::Index i = 0; i < points.rows(); ++i) {
+        const Eigen::RowVector3d x = points.row(i);
+        v.row(i) -= v.row(i).dot(x) * x;
+    }
+}
+
+Vertices retract(const Vertices& points, const Vertices& direction, double alpha) {
+    Vertices moved = points + alpha * direction;
+    for (Eigen::Index i = 0; i < moved.rows(); ++i) moved.row(i).normalize();
+    return moved;
+}
+
+}  // namespace
+
+AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& options) {
+    if (!(options.shape_weight >= 0.0) || options.max_iterations < 0 || options.memory < 0 ||
+        !(options.tolerance >= 0.0) || options.window < 1 || !(options.max_step > 0.0) ||
+        !(options.preconditioner_shift > 0.0)) {
+        throw InvalidArgumentError(
+            "authalic_map: options out of range (shape_weight >= 0, max_iterations >= 0, "
+            "memory >= 0, tolerance >= 0, window >= 1, max_step > 0, preconditioner_shift > 0)");
+    }
+    AuthalicResult result;
+    const TriMesh& object = mesh.mesh();
+    auto t0 = Clock::now();
+    TutteMap start = tutte_sphere_map(mesh, options.start);
+    result.puncture = start.puncture;
+    result.start_projection = start.projection;
+    result.start_branches = start.branches;
+    result.start_untangled_faces = start.untangled_faces;
+    Vertices x = std::move(start.points);
+    result.initial_metrics = distortion_metrics(object, x);
+    result.seconds_start = seconds_since(t0);
+
+    t0 = Clock::now();
+    const AuthalicEnergy energy(object, options.shape_weight);
+    Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> metric;
+    metric.compute(sobolev_metric(object, energy.object_areas(), options.preconditioner_shift));
+    if (metric.info() != Eigen::Success) {
+        throw NumericalError("authalic_map: the Sobolev metric of the " +
+                             std::to_string(object.num_vertices()) +
+                             "-vertex mesh could not be factored");
+    }
+    result.seconds_factor = seconds_since(t0);
+
+    t0 = Clock::now();
+    Vertices g;
+    double e = energy.value_and_gradient(x, g);
+    const auto precondition = [&](const Vertices& v) -> Vertices {
+        return metric.solve(Eigen::MatrixXd(v));
+    };
+    std::deque<std::pair<Vertices, Vertices>> pairs;  // (s, y)
+    std::deque<double> rho;
+    result.history.push_back({0, e, 0.0});
+    for (int it = 1; it <= options.max_iterations; ++it) {
+        // Two-loop recursion with H0 = gamma P^-1.
+        Vertices q = g;
+        std::vector<double> alpha(pairs.size());
+        for (std::size_t j = pairs.size(); j-- > 0;) {
+            alpha[j] = rho[j] * dot(pairs[j].first, q);
+            q -= alpha[j] * pairs[j].second;
+        }
+        Vertices r = precondition(q);
+        if (!pairs.empty()) {
+            const Vertices& y = pairs.back().second;
+            const double gamma = dot(pairs.back().first, y) / dot(y, precondition(y));
+            r *= gamma;
+        }
+        for (std::size_t j = 0; j < pairs.size(); ++j) {
+            const double beta = rho[j] * dot(pairs[j].second, r);
+            r += (alpha[j] - beta) * pairs[j].first;
+        }
+        Vertices d = -r;
+        project_to_tangent(x, d);
+        double slope = dot(g, d);
+        if (!(slope < 0.0)) {
+            ++result.restarts;
+            pairs.clear();
+            rho.clear();
+            d = -precondition(g);
+            project_to_tangent(x, d);
+            slope = dot(g, d);
+            if (!(slope < 0.0)) break;  // no descent direction: a critical point
+        }
+        const double largest = d.rowwise().norm().maxCoeff();
+        double step = std::min(1.0, options.max_step / largest);
+        Vertices trial;
+        double e_trial = 0.0;
+        bool accepted = false;
+        for (int halving = 0; halving < 40; ++halving, step *= 0.5) {
+            trial = retract(x, d, step);
+            e_trial = energy.value(trial);
+            if (!std::isfinite(e_trial)) {
+                ++result.folding_steps_refused;
+                continue;
+            }
+            if (e_trial <= e + 1e-4 * step * slope) {
+                accepted = true;
+                break;
+            }
+        }
+        if (!accepted) break;  // the line search found no decrease: converged to rounding
+        Vertices g_new;
+        e_trial = energy.value_and_gradient(trial, g_new);
+        Vertices s = trial - x;
+        Vertices y = g_new - g;
+        const double sy = dot(s, y);
+        if (sy > 1e-300) {
+            pairs.emplace_back(std::move(s), std::move(y));
+            rho.push_back(1.0 / sy);
+            if (static_cast<int>(pairs.size()) > options.memory) {
+                pairs.pop_front();
+                rho.pop_front();
+            }
+        }
+        x = std::move(trial);
+        g = std::move(g_new);
+        e = e_trial;
+        result.iterations = it;
+        result.history.push_back({it, e, step});
+        if (options.progress) options.progress({it, e});
+        const auto w = static_cast<std::size_t>(options.window);
+        if (result.history.size() > w) {
+            const double before = result.history[result.history.size() - 1 - w].energy;
+            if (before - e <= options.tolerance * std::abs(e)) {
+                result.converged = true;
+                break;
+            }
+        }
+    }
+    result.seconds_optimise = seconds_since(t0);
+    result.certificate = certify_spherical_map(object.F, x);
+    if (!result.certificate.bijective()) {
+        // Every accepted step had a finite energy, which implies the certificate; this would
+        // be a bug, not a property of the input.
+        throw NumericalError("authalic_map: internal error: the map lost bijectivity (" +
+                             std::to_string(result.certificate.folded_faces) + " folded faces)");
+    }
+    result.final_metrics = distortion_metrics(object, x);
+    result.points = std::move(x);
+    return result;
+}
+
+}  // namespace cald

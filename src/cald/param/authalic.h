@@ -1,0 +1,80 @@
+#pragma once
+// The authalic map: a spherical map that is a bijection at every step and close to
+// area-preserving, with angles kept by a conformal term. cald's default method.
+//
+// 1. Start: a Tutte embedding of the mesh minus one vertex star, carried to the sphere
+//    (tutte_map.h); it is certified one-to-one.
+// 2. Minimise the energy of authalic_energy.h over the points on the sphere by L-BFGS (Nocedal
+//    1980), preconditioned by the object's positive cotangent Laplacian plus its mass matrix, a
+//    Sobolev metric (Neuberger 1997; Kovalsky, Galun & Lipman 2016 use the same proxy). The
+//    Laplacian is factored once by CHOLMOD and each iteration costs one solve with three
+//    right-hand sides.
+// 3. Every trial step is retracted to the sphere and accepted only if the energy is finite (no
+//    face folds and the faces cover the sphere once) and falls enough (Armijo); otherwise it is
+//    halved. So every iterate, and the result, carries the certificate of bijectivity.h, by
+//    construction rather than by a final repair.
+
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "cald/core/genus_zero_mesh.h"
+#include "cald/param/bijectivity.h"
+#include "cald/param/metrics.h"
+#include "cald/param/tutte_map.h"
+
+namespace cald {
+
+struct AuthalicProgress {
+    int iteration = 0;
+    double energy = 0.0;
+};
+
+struct AuthalicOptions {
+    /// mu: weight of the conformal term against the area term. Larger keeps angles (and the
+    /// length distortion Cs) better at the cost of area distortion Ca.
+    double shape_weight = 0.01;
+    int max_iterations = 5000;
+    /// Stop when the energy has fallen by less than this fraction over `window` iterations.
+    double tolerance = 1e-5;
+    int window = 10;
+    int memory = 8;  ///< L-BFGS pairs kept
+    /// Largest move of a point in one step, radians (a trust cap on the first steps).
+    double max_step = 0.25;
+    /// Weight of the mass matrix in the preconditioner L + delta M.
+    double preconditioner_shift = 1.0;
+    TutteMapOptions start;
+    std::function<void(const AuthalicProgress&)> progress;
+};
+
+struct AuthalicIteration {
+    int iteration = 0;
+    double energy = 0.0;
+    double step = 0.0;  ///< accepted step length (fraction of the L-BFGS step)
+};
+
+struct AuthalicResult {
+    Vertices points;               ///< one unit vector per vertex
+    int puncture = -1;             ///< root of the cut tree of the start (tutte_map.h)
+    int start_branches = 0;        ///< branches of that tree
+    std::string start_projection;  ///< "stereographic" or "central"
+    std::size_t start_untangled_faces = 0;
+    DistortionMetrics initial_metrics;  ///< of the Tutte start
+    DistortionMetrics final_metrics;
+    MapCertificate certificate;  ///< of the result (always bijective)
+    std::vector<AuthalicIteration> history;
+    int iterations = 0;
+    bool converged = false;  ///< the tolerance was met before max_iterations
+    /// Trial steps that would have folded a face, and were halved instead.
+    std::size_t folding_steps_refused = 0;
+    std::size_t restarts = 0;  ///< L-BFGS memory dropped after a non-descent direction
+    double seconds_start = 0.0, seconds_factor = 0.0, seconds_optimise = 0.0;
+};
+
+/// \throw InvalidArgumentError if an option is out of range
+/// \throw NumericalError if the start or the factorization fails
+[[nodiscard]] AuthalicResult authalic_map(const GenusZeroMesh& mesh,
+                                          const AuthalicOptions& options = {});
+
+}  // namespace cald

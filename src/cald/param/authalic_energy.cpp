@@ -1,0 +1,100 @@
+// Based on: Van Oosterom & Strackee 1983 (solid angle); Hormann & Greiner 2000 (MIPS). See
+// authalic_energy.h for the energy.
+
+#include "cald/param/authalic_energy.h"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "cald/core/geometry.h"
+#include "cald/core/sphere.h"
+
+namespace cald {
+
+AuthalicEnergy::AuthalicEnergy(const TriMesh& object, double shape_weight)
+    : faces_(object.F),
+      area_(face_areas(object)),
+      cot_(object.num_faces(), 3),
+      shape_weight_(shape_weight),
+      vertices_(object.num_vertices()) {
+    area_ *= 4.0 * std::numbers::pi / area_.sum();
+    for (Eigen::Index f = 0; f < faces_.rows(); ++f) {
+        for (int k = 0; k < 3; ++k) {
+            const Eigen::Vector3d p = object.V.row(faces_(f, k)).transpose();
+            const Eigen::Vector3d x = object.V.row(faces_(f, (k + 1) % 3)).transpose() - p;
+            const Eigen::Vector3d y = object.V.row(faces_(f, (k + 2) % 3)).transpose() - p;
+            cot_(f, k) = x.dot(y) / x.cross(y).norm();
+        }
+    }
+}
+
+double AuthalicEnergy::value(const Vertices& points) const {
+    return evaluate<false>(points, nullptr);
+}
+
+double AuthalicEnergy::value_and_gradient(const Vertices& points, Vertices& gradient) const {
+    gradient.setZero(points.rows(), 3);
+    const double e = evaluate<true>(points, &gradient);
+    if (!std::isfinite(e)) return e;
+    for (Eigen::Index i = 0; i < points.rows(); ++i) {
+        const Eigen::RowVector3d x = points.row(i);
+        gradient.row(i) -= gradient.row(i).dot(x) * x;
+    }
+    return e;
+}
+
+template <bool WithGradient>
+double AuthalicEnergy::evaluate(const Vertices& points, Vertices* gradient) const {
+    constexpr double infinity = std::numeric_limits<double>::infinity();
+    double energy = 0.0, total = 0.0;
+    for (Eigen::Index f = 0; f < faces_.rows(); ++f) {
+        const int i0 = faces_(f, 0), i1 = faces_(f, 1), i2 = faces_(f, 2);
+        const Eigen::Vector3d a = points.row(i0).transpose();
+        const Eigen::Vector3d b = points.row(i1).transpose();
+        const Eigen::Vector3d c = points.row(i2).transpose();
+        const Eigen::Vector3d ab = b - a, ac = c - a, bc = c - b;
+        const Eigen::Vector3d n = ab.cross(ac);  // chord normal, |n| = 2 S
+        const double det = a.dot(n);             // a . (b x c) without cancellation
+        if (!(det > 0.0)) return infinity;
+        const double denom = 1.0 + a.dot(b) + b.dot(c) + c.dot(a);
+        const double omega = 2.0 * std::atan2(det, denom);
+        total += omega;
+        const double A = area_(f);
+        const double log_ratio = std::log(omega / A);
+        const double norm_n = n.norm();
+        const double S = 0.5 * norm_n;
+        const double Q = 0.5 * (cot_(f, 0) * bc.squaredNorm() + cot_(f, 1) * ac.squaredNorm() +
+                                cot_(f, 2) * ab.squaredNorm());
+        const double mips = Q / S;
+        energy += A * (log_ratio * log_ratio + shape_weight_ * (mips - 2.0));
+        if constexpr (WithGradient) {
+            // d omega = 2 (denom d det - det d denom) / (det^2 + denom^2), with
+            // d det / d a = b x c and d denom / d a = b + c (and cyclically).
+            const double scale = 2.0 / (det * det + denom * denom);
+            const double d_omega = A * 2.0 * log_ratio / omega;
+            const Eigen::Vector3d ga = scale * (denom * b.cross(c) - det * (b + c));
+            const Eigen::Vector3d gb = scale * (denom * c.cross(a) - det * (a + c));
+            const Eigen::Vector3d gc = scale * (denom * a.cross(b) - det * (a + b));
+            // d S / d p_i = 1/2 nhat x (opposite edge, counter-clockwise).
+            const Eigen::Vector3d nhat = n / norm_n;
+            const Eigen::Vector3d sa = 0.5 * nhat.cross(bc);
+            const Eigen::Vector3d sb = 0.5 * nhat.cross(-ac);
+            const Eigen::Vector3d sc = 0.5 * nhat.cross(ab);
+            // d Q / d a = cot_b (a - c) + cot_c (a - b), and cyclically.
+            const Eigen::Vector3d qa = -cot_(f, 1) * ac - cot_(f, 2) * ab;
+            const Eigen::Vector3d qb = cot_(f, 2) * ab - cot_(f, 0) * bc;
+            const Eigen::Vector3d qc = cot_(f, 0) * bc + cot_(f, 1) * ac;
+            const double d_mips = shape_weight_ * A / S;
+            gradient->row(i0) += (d_omega * ga + d_mips * (qa - mips * sa)).transpose();
+            gradient->row(i1) += (d_omega * gb + d_mips * (qb - mips * sb)).transpose();
+            gradient->row(i2) += (d_omega * gc + d_mips * (qc - mips * sc)).transpose();
+        }
+    }
+    // Every face positive and the area 4 pi: a covering of degree one (bijectivity.h).
+    if (std::abs(total - 4.0 * std::numbers::pi) > std::numbers::pi) return infinity;
+    return energy;
+}
+
+}  // namespace cald

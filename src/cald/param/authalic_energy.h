@@ -1,0 +1,51 @@
+#pragma once
+// The energy the authalic map minimises: area distortion with a conformal (angle) term.
+//
+//   E = sum_t A_t [ log^2(a_t / A_t) + mu (Q_t / S_t - 2) ]
+//
+// A_t is the object triangle's area (the object scaled to total area 4 pi), a_t the exact area of
+// its spherical triangle (the solid angle, Van Oosterom & Strackee 1983), S_t the area of its chord
+// triangle, and Q_t = 1/2 sum_e cot(theta_e) |e|^2 over the chord edges, with theta_e the object's
+// angle opposite e, so that Q_t / S_t = |J|^2 / det J = G / g + g / G for the singular values
+// G >= g of the linear map from the object triangle to the chord triangle: the MIPS energy of
+// Hormann & Greiner 2000, 2 for a similarity. The first term vanishes only for an area-preserving
+// map (Ca = 1, eq. 3 of Shen & Makedon 2006) and the second only for a conformal one; both grow
+// without bound as a triangle collapses, so a descent that keeps the energy finite cannot fold a
+// triangle through zero area. The first term is scale-free in log a_t, which keeps regions that a
+// conformal start squeezes by 1e-10 within reach of a line search.
+
+#include <Eigen/Core>
+
+#include "cald/core/trimesh.h"
+
+namespace cald {
+
+class AuthalicEnergy {
+  public:
+    /// \pre object has positive-area faces (check_mesh refuses zero-area ones)
+    AuthalicEnergy(const TriMesh& object, double shape_weight);
+
+    /// E at the map `points` (unit vectors, one per vertex); +infinity if a face is not
+    /// positively oriented or the faces do not cover the sphere exactly once.
+    [[nodiscard]] double value(const Vertices& points) const;
+
+    /// E and its gradient, projected onto the tangent plane of each point.
+    double value_and_gradient(const Vertices& points, Vertices& gradient) const;
+
+    [[nodiscard]] const Faces& faces() const { return faces_; }
+
+    /// Object triangle areas, scaled to total 4 pi.
+    [[nodiscard]] const Eigen::VectorXd& object_areas() const { return area_; }
+
+  private:
+    template <bool WithGradient>
+    double evaluate(const Vertices& points, Vertices* gradient) const;
+
+    Faces faces_;
+    Eigen::VectorXd area_;
+    Eigen::Matrix<double, Eigen::Dynamic, 3> cot_;  ///< object angle cotangent at each corner
+    double shape_weight_;
+    Eigen::Index vertices_;
+};
+
+}  // namespace cald

@@ -1,0 +1,223 @@
+// Based on: Tutte 1963; Floater 2003 (positive weights, convex boundary: an embedding);
+// Pinkall & Polthier 1993 (cotangent weights). See tutte_map.h.
+
+#include "cald/param/tutte_map.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "cald/core/errors.h"
+#include "cald/core/geometry.h"
+#include "cald/core/sphere.h"
+#include "cald/param/authalic_energy.h"
+#include "cald/param/cut_tree.h"
+#include "cald/param/harmonic.h"
+#include "cald/param/untangle.h"
+
+namespace cald {
+namespace {
+
+using param_detail::Role;
+
+/// The vertex furthest along the principal axis of the vertex cloud (ties: the lowest index).
+int principal_end(const TriMesh& mesh) {
+    const Eigen::RowVector3d centre = mesh.V.colwise().mean();
+    const Eigen::MatrixX3d centred = mesh.V.rowwise() - centre;
+    const Eigen::Matrix3d covariance = centred.transpose() * centred;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(covariance);
+    const Eigen::Vector3d axis = eig.eigenvectors().col(2);
+    Eigen::Index best = 0;
+    (centred * axis).maxCoeff(&best);
+    return static_cast<int>(best);
+}
+
+/// The two disks of a cut tree drawn in the plane: the faces off the tree in `outer`, the tree's
+/// star in `inner`, both with the link on the unit circle at the same angles (spaced by edge
+/// length). The outer faces run counter-clockwise and the inner ones clockwise, which the
+/// inversion z -> 1 / conj(z) between the two charts turns back.
+struct PlanarLayout {
+    Eigen::MatrixXd outer, inner;
+    std::vector<char> in_tree;
+    std::vector<int> loop;
+};
+
+PlanarLayout draw(const GenusZeroMesh& genus_zero, param_detail::CutTree tree,
+                  const Eigen::VectorXd& weights) {
+    const TriMesh& mesh = genus_zero.mesh();
+    const auto n = mesh.num_vertices();
+    PlanarLayout layout;
+    layout.in_tree = std::move(tree.in_tree);
+    layout.loop = std::move(tree.loop);
+    const auto k = layout.loop.size();
+    std::vector<double> along(k + 1, 0.0);
+    for (std::size_t i = 0; i < k; ++i) {
+        along[i + 1] =
+            along[i] + (mesh.V.row(layout.loop[i]) - mesh.V.row(layout.loop[(i + 1) % k])).norm();
+    }
+    std::vector<Role> outer_role(static_cast<std::size_t>(n)),
+        inner_role(static_cast<std::size_t>(n));
+    for (Eigen::Index v = 0; v < n; ++v) {
+        const bool tree_vertex = layout.in_tree[static_cast<std::size_t>(v)] != 0;
+        outer_role[static_cast<std::size_t>(v)] = tree_vertex ? Role::dropped : Role::free;
+        inner_role[static_cast<std::size_t>(v)] = tree_vertex ? Role::free : Role::dropped;
+    }
+    Eigen::MatrixXd circle = Eigen::MatrixXd::Zero(n, 2);
+    for (std::size_t i = 0; i < k; ++i) {
+        const int v = layout.loop[i];
+        const double angle = 2.0 * std::numbers::pi * along[i] / along[k];
+        circle(v, 0) = std::cos(angle);
+        circle(v, 1) = std::sin(angle);
+        outer_role[static_cast<std::size_t>(v)] = Role::fixed;
+        inner_role[static_cast<std::size_t>(v)] = Role::fixed;
+    }
+    const Topology& topology = genus_zero.topology();
+    const Eigen::MatrixXd zero = Eigen::MatrixXd::Zero(n, 2);
+    layout.outer = param_detail::solve_harmonic(topology, weights, outer_role, circle, zero);
+    layout.inner = param_detail::solve_harmonic(topology, weights, inner_role, circle, zero);
+    return layout;
+}
+
+/// The outer disk scaled by s > 1 by the inverse stereographic projection (its centre to the
+/// north pole, the unit circle to a circle of latitude in the southern hemisphere); the inner
+/// disk by the central projection from the plane tangent at the south pole, scaled so that the
+/// unit circle lands on the same circle of latitude. The central projection takes straight
+/// edges to great-circle arcs, so the inner disk's embedding carries over to the sphere exactly
+/// (however thin its triangles: the star of a tree is a strip of them).
+void project(const PlanarLayout& layout, double log_scale, Vertices& points) {
+    const double s = std::exp(log_scale);
+    // The loop's angle from the south pole is alpha, with tan(alpha) = 2 s / (s^2 - 1).
+    const double tan_alpha = 2.0 * s / (s * s - 1.0);
+    const auto n = static_cast<Eigen::Index>(layout.in_tree.size());
+    points.resize(n, 3);
+    for (Eigen::Index i = 0; i < n; ++i) {
+        if (layout.in_tree[static_cast<std::size_t>(i)]) {
+            points.row(i) = Eigen::RowVector3d(tan_alpha * layout.inner(i, 0),
+                                               tan_alpha * layout.inner(i, 1), -1.0)
+                                .normalized();
+        } else {
+            const double x = layout.outer(i, 0) * s, y = layout.outer(i, 1) * s;
+            const double r2 = x * x + y * y;
+            points.row(i) << 2.0 * x / (1.0 + r2), 2.0 * y / (1.0 + r2), (1.0 - r2) / (1.0 + r2);
+        }
+    }
+}
+
+/// The scale of project() that minimises the area term of the authalic energy, by a coarse
+/// scan and a pattern search, among the scales that fold fewest faces; `points` gets its map.
+double best_scale(const PlanarLayout& layout, const AuthalicEnergy& energy, Vertices& points) {
+    Vertices trial;
+    std::pair<std::size_t, double> best_key{std::numeric_limits<std::size_t>::max(), 0.0};
+    double best = 1.0;
+    const Faces& faces = energy.faces();
+    const Eigen::VectorXd& object = energy.object_areas();
+    const auto consider = [&](double log_s) {
+        project(layout, log_s, trial);
+        // Weighted by object and sphere area alike, so that neither a squeezed region nor an
+        // inflated one (the star of the tree can take half the sphere cheaply in object-area
+        // weights) is favoured.
+        double e = 0.0;
+        for (Eigen::Index f = 0; f < faces.rows() && std::isfinite(e); ++f) {
+            const Eigen::Vector3d a = trial.row(faces(f, 0)).transpose();
+            const Eigen::Vector3d b = trial.row(faces(f, 1)).transpose();
+            const Eigen::Vector3d c = trial.row(faces(f, 2)).transpose();
+            if (!(spherical_orientation(a, b, c) > 0.0)) {
+                e = std::numeric_limits<double>::infinity();
+                break;
+            }
+            const double omega = spherical_triangle_area(a, b, c);
+            const double log_ratio = std::log(omega / object(f));
+            e += (omega + object(f)) * log_ratio * log_ratio;
+        }
+        std::pair<std::size_t, double> key{0, e};
+        if (!std::isfinite(e)) {
+            // Folded: rank by the number of folded faces (then by scale, deterministically).
+            key = {certify_spherical_map(energy.faces(), trial).folded_faces,
+                   std::numeric_limits<double>::infinity()};
+        }
+        if (key < best_key) {
+            best_key = key;
+            best = log_s;
+            points = trial;
+            return true;
+        }
+        return false;
+    };
+    for (double log_s = 0.25; log_s <= 8.0; log_s += 0.25) consider(log_s);
+    for (double step = 0.125; step > 1e-3;) {
+        const double centre = best;
+        bool improved = false;
+        for (const double sign : {1.0, -1.0}) {
+            if (centre + sign * step <= 1e-3) continue;  // the loop must stay south of the equator
+            improved = consider(centre + sign * step) || improved;
+        }
+        if (!improved) step *= 0.5;
+    }
+    return best;
+}
+
+}  // namespace
+
+TutteMap tutte_sphere_map(const GenusZeroMesh& genus_zero, const TutteMapOptions& options) {
+    const TriMesh& mesh = genus_zero.mesh();
+    const auto n = mesh.num_vertices();
+    if (options.puncture >= n) {
+        throw InvalidArgumentError("tutte_sphere_map: puncture vertex " +
+                                   std::to_string(options.puncture) + " is not one of the " +
+                                   std::to_string(n) + " vertices");
+    }
+    TutteMap result;
+    result.puncture = options.puncture >= 0 ? options.puncture : principal_end(mesh);
+    const Eigen::VectorXd weights =
+        param_detail::positive_cotangent_weights(mesh, genus_zero.topology(), options.weight_floor);
+    const AuthalicEnergy area_energy(mesh, 0.0);
+
+    // 1. Cut along a tree through the extremities; 2. cut around the puncture's star only.
+    for (const int branches : {options.max_branches, 0}) {
+        param_detail::CutTreeOptions cut;
+        cut.root = result.puncture;
+        cut.max_branches = branches;
+        param_detail::CutTree tree = param_detail::cut_tree(genus_zero, cut);
+        result.branches = tree.branches;
+        const PlanarLayout layout = draw(genus_zero, std::move(tree), weights);
+        const double log_scale = best_scale(layout, area_energy, result.points);
+        result.projection = "stereographic";
+        result.certificate = certify_spherical_map(mesh.F, result.points);
+        if (result.certificate.bijective()) return result;
+        if (result.certificate.degree == 1 && result.certificate.folded_faces <= 64) {
+            // A few nearly degenerate triangles of the outer disk, bent over by the projection
+            // (it keeps angles, not straight edges): re-embed the regions around them.
+            const UntangleStats stats = untangle(genus_zero, result.points);
+            result.certificate = certify_spherical_map(mesh.F, result.points);
+            result.untangled_faces = stats.folded_before - stats.folded_after;
+            if (result.certificate.bijective()) return result;
+        }
+        (void)log_scale;
+        if (branches == 0) {
+            // The star of one vertex: the central projection from the plane z = 1 keeps every
+            // straight edge straight, so the outer disk's embedding carries over exactly, and
+            // the puncture at the south pole closes the sphere.
+            result.points.resize(n, 3);
+            for (Eigen::Index i = 0; i < n; ++i) {
+                result.points.row(i) =
+                    Eigen::RowVector3d(layout.outer(i, 0), layout.outer(i, 1), 1.0).normalized();
+            }
+            result.points.row(result.puncture) << 0.0, 0.0, -1.0;
+            result.projection = "central";
+            result.certificate = certify_spherical_map(mesh.F, result.points);
+            if (result.certificate.bijective()) return result;
+        }
+        if (branches == 0) break;
+    }
+    throw NumericalError(
+        "tutte_sphere_map: the embedding lost " + std::to_string(result.certificate.folded_faces) +
+        " triangles to rounding (first: face " + std::to_string(result.certificate.first_folded) +
+        "); the mesh has parts too long and thin, or triangles too small, for double precision");
+}
+
+}  // namespace cald

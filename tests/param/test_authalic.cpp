@@ -1,0 +1,267 @@
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <optional>
+#include <random>
+#include <string>
+
+#include "cald/core/errors.h"
+#include "cald/core/genus_zero_mesh.h"
+#include "cald/core/shapes.h"
+#include "cald/core/sphere.h"
+#include "cald/io/mesh_io.h"
+#include "cald/param/authalic.h"
+#include "cald/param/authalic_energy.h"
+#include "cald/param/bijectivity.h"
+#include "cald/param/metrics.h"
+#include "cald/param/tutte_map.h"
+#include "support/test_data.h"
+
+namespace cald {
+namespace {
+
+// An elongated, bent, asymmetric surface: a conformal map squeezes its ends.
+TriMesh banana(int subdivisions) {
+    TriMesh m = ellipsoid({4.0, 1.0, 0.8}, subdivisions);
+    for (Eigen::Index v = 0; v < m.V.rows(); ++v) {
+        const double x = m.V(v, 0);
+        m.V(v, 2) += 0.15 * x * x;
+        m.V(v, 1) += 0.05 * x * m.V(v, 2);
+    }
+    return m;
+}
+
+Vertices normalized(Vertices v) {
+    normalize_rows(v);
+    return v;
+}
+
+TEST(BijectivityTest, TheIdentityMapOfASphereIsCertified) {
+    const TriMesh s = icosphere(2);
+    const MapCertificate c = certify_spherical_map(s.F, normalized(s.V));
+    EXPECT_TRUE(c.bijective());
+    EXPECT_EQ(c.folded_faces, 0u);
+    EXPECT_EQ(c.first_folded, -1);
+    EXPECT_EQ(c.degree, 1);
+    EXPECT_NEAR(c.total_area, 4.0 * std::numbers::pi, 1e-10);
+}
+
+TEST(BijectivityTest, AMirroredMapFoldsEveryFace) {
+    const TriMesh s = icosphere(1);
+    Vertices mirrored = normalized(s.V);
+    mirrored.col(0) *= -1.0;
+    const MapCertificate c = certify_spherical_map(s.F, mirrored);
+    EXPECT_FALSE(c.bijective());
+    EXPECT_EQ(c.folded_faces, static_cast<std::size_t>(s.num_faces()));
+    EXPECT_EQ(c.first_folded, 0);
+    EXPECT_EQ(c.degree, -1);
+}
+
+TEST(BijectivityTest, OneVertexPushedAcrossItsRingFoldsItsFacesAndNamesTheFirst) {
+    const TriMesh s = icosphere(2);
+    Vertices p = normalized(s.V);
+    const int v = s.F(7, 1);
+    p.row(v) = -p.row(v);  // to the antipode: every face of its star turns over
+    const MapCertificate c = certify_spherical_map(s.F, p);
+    EXPECT_FALSE(c.bijective());
+    EXPECT_GT(c.folded_faces, 0u);
+    EXPECT_LE(c.first_folded, 7);
+}
+
+TEST(BijectivityTest, OrientationOfATinyTriangleKeepsItsSign) {
+    // The plain triple product of three unit vectors 1e-9 apart is all rounding; the
+    // cancellation-free form keeps the sign and the value.
+    const Eigen::Vector3d a = Eigen::Vector3d(1.0, 2.0, 3.0).normalized();
+    const Eigen::Vector3d u = a.unitOrthogonal(), w = a.cross(u);
+    const double h = 1e-9;
+    const Eigen::Vector3d b = (a + h * u).normalized(), c = (a + h * w).normalized();
+    EXPECT_NEAR(spherical_orientation(a, b, c), h * h, 1e-3 * h * h);
+    EXPECT_NEAR(spherical_orientation(a, c, b), -h * h, 1e-3 * h * h);
+}
+
+class TutteStartTest : public ::testing::TestWithParam<int> {};
+
+TEST_P(TutteStartTest, IsCertifiedOneToOne) {
+    const TriMesh shapes[] = {tetrahedron(), cube(3), icosphere(3), banana(3),
+                              ellipsoid({1.0, 1.0, 6.0}, 3)};
+    const GenusZeroMesh mesh(shapes[GetParam()]);
+    const TutteMap t = tutte_sphere_map(mesh);
+    EXPECT_TRUE(t.certificate.bijective()) << t.certificate.folded_faces;
+    EXPECT_TRUE(certify_spherical_map(mesh.mesh().F, t.points).bijective());
+    EXPECT_NEAR((t.points.rowwise().norm().array() - 1.0).abs().maxCoeff(), 0.0, 1e-12);
+    // The root of the cut tree lies in the southern cap, the tree's star drawn there.
+    EXPECT_LT(t.points(t.puncture, 2), 0.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, TutteStartTest, ::testing::Range(0, 5));
+
+TEST(TutteStartTest, EveryPunctureGivesABijection) {
+    const GenusZeroMesh mesh(banana(2));
+    for (int v = 0; v < mesh.mesh().num_vertices(); v += 7) {
+        TutteMapOptions o;
+        o.puncture = v;
+        const TutteMap t = tutte_sphere_map(mesh, o);
+        EXPECT_TRUE(t.certificate.bijective()) << "puncture " << v;
+        EXPECT_EQ(t.puncture, v);
+    }
+}
+
+TEST(TutteStartTest, APunctureThatIsNoVertexIsRefusedByName) {
+    const GenusZeroMesh mesh(icosphere(1));
+    TutteMapOptions o;
+    o.puncture = 42;
+    try {
+        (void)tutte_sphere_map(mesh, o);
+        FAIL() << "no exception";
+    } catch (const InvalidArgumentError& e) {
+        EXPECT_NE(std::string(e.what()).find("puncture vertex 42"), std::string::npos) << e.what();
+    }
+}
+
+TEST(AuthalicEnergyTest, GradientMatchesFiniteDifferencesAlongTheSphere) {
+    const GenusZeroMesh mesh(banana(2));
+    AuthalicOptions o;
+    o.max_iterations = 30;  // away from the start's squeezed regions, where E is stiff
+    const Vertices x = authalic_map(mesh, o).points;
+    const AuthalicEnergy energy(mesh.mesh(), 0.3);
+    Vertices g;
+    const double e0 = energy.value_and_gradient(x, g);
+    ASSERT_TRUE(std::isfinite(e0));
+    std::mt19937 rng(3);
+    std::normal_distribution<double> normal;
+    for (int trial = 0; trial < 5; ++trial) {
+        Vertices d(x.rows(), 3);
+        for (Eigen::Index i = 0; i < d.size(); ++i) d.data()[i] = normal(rng);
+        for (Eigen::Index i = 0; i < x.rows(); ++i) {
+            d.row(i) -= d.row(i).dot(x.row(i)) * x.row(i);  // tangent
+        }
+        const double h = 1e-7;
+        const double plus = energy.value(normalized(x + h * d));
+        const double minus = energy.value(normalized(x - h * d));
+        const double numeric = (plus - minus) / (2.0 * h);
+        const double analytic = (g.array() * d.array()).sum();
+        EXPECT_NEAR(analytic, numeric, 1e-5 * (std::abs(numeric) + 1.0)) << trial;
+    }
+}
+
+TEST(AuthalicEnergyTest, IsInfiniteForAFoldedMapAndZeroForTheIdentityOfASphere) {
+    const TriMesh s = icosphere(3);
+    const AuthalicEnergy energy(s, 0.0);
+    Vertices p = normalized(s.V);
+    // The icosphere's flat faces are not exactly area-preserving onto their spherical
+    // triangles, but nearly so.
+    EXPECT_LT(energy.value(p), 1e-3);
+    p.row(s.F(0, 0)) = -p.row(s.F(0, 0));
+    EXPECT_EQ(energy.value(p), std::numeric_limits<double>::infinity());
+}
+
+TEST(AuthalicMapTest, BananaComesOutNearlyAreaPreservingAndCertified) {
+    const GenusZeroMesh mesh(banana(3));
+    const AuthalicResult r = authalic_map(mesh);
+    EXPECT_TRUE(r.certificate.bijective());
+    EXPECT_EQ(r.final_metrics.flipped_triangles, 0u);
+    EXPECT_LT(r.final_metrics.area_distortion, 1.05);
+    EXPECT_LT(r.final_metrics.area_distortion, r.initial_metrics.area_distortion);
+    EXPECT_LT(r.final_metrics.area_distortion_object_weighted, 1.05);
+    ASSERT_GE(r.history.size(), 2u);
+    for (std::size_t i = 1; i < r.history.size(); ++i) {
+        EXPECT_LE(r.history[i].energy, r.history[i - 1].energy) << i;  // a descent
+    }
+}
+
+TEST(AuthalicMapTest, SameInputGivesTheSameMapBitForBit) {
+    const GenusZeroMesh mesh(banana(2));
+    const AuthalicResult a = authalic_map(mesh);
+    const AuthalicResult b = authalic_map(mesh);
+    EXPECT_EQ(a.points, b.points);
+}
+
+TEST(AuthalicMapTest, StepsThatWouldFoldAreRefusedAndTheMapStaysCertified) {
+    // A huge trust cap makes the first trial steps of every iteration fold triangles; the
+    // guard halves them until the energy is finite, so the result is still one-to-one.
+    const GenusZeroMesh mesh(banana(3));
+    AuthalicOptions o;
+    o.max_step = 100.0;
+    o.max_iterations = 60;
+    const AuthalicResult r = authalic_map(mesh, o);
+    EXPECT_GT(r.folding_steps_refused, 0u);
+    EXPECT_TRUE(r.certificate.bijective());
+    EXPECT_EQ(r.final_metrics.flipped_triangles, 0u);
+}
+
+TEST(AuthalicMapTest, ZeroIterationsReturnsTheTutteStart) {
+    const GenusZeroMesh mesh(banana(2));
+    AuthalicOptions o;
+    o.max_iterations = 0;
+    const AuthalicResult r = authalic_map(mesh, o);
+    EXPECT_EQ(r.iterations, 0);
+    EXPECT_EQ(r.points, tutte_sphere_map(mesh).points);
+}
+
+TEST(AuthalicMapTest, InwardMeshIsMappedWithItsOrientationFixed) {
+    TriMesh m = banana(2);
+    m.F.col(1).swap(m.F.col(2));
+    const GenusZeroMesh mesh(m);
+    ASSERT_TRUE(mesh.reoriented());
+    const AuthalicResult r = authalic_map(mesh);
+    EXPECT_TRUE(certify_spherical_map(mesh.mesh().F, r.points).bijective());
+}
+
+TEST(AuthalicMapTest, OutOfRangeOptionsAreRefused) {
+    const GenusZeroMesh mesh(icosphere(1));
+    AuthalicOptions o;
+    o.shape_weight = -1.0;
+    EXPECT_THROW((void)authalic_map(mesh, o), InvalidArgumentError);
+    o = {};
+    o.window = 0;
+    EXPECT_THROW((void)authalic_map(mesh, o), InvalidArgumentError);
+}
+
+TEST(AuthalicRealDataTest, EverySharedMeshIsMappedOneToOne) {
+    CALD_REQUIRE_SHARED_DATA();
+    // Bijectivity holds at every iteration, so a short run checks it; the figures of full runs
+    // are the benchmark's (bench/bench_map).
+    int mapped = 0;
+    for (const auto& path : test::shared_files("meshes")) {
+        TriMesh m;
+        try {
+            m = read_mesh(path).mesh;
+        } catch (const IoError&) {
+            continue;
+        }
+        if (m.num_vertices() > 15000) continue;
+        std::optional<GenusZeroMesh> mesh;
+        try {
+            mesh.emplace(std::move(m));
+        } catch (const InvalidMeshError&) {
+            continue;  // the corrupted caudate: refused by the check, as it should be
+        }
+        AuthalicOptions o;
+        o.max_iterations = 60;
+        const AuthalicResult r = authalic_map(*mesh, o);
+        EXPECT_TRUE(r.certificate.bijective()) << path.filename();
+        EXPECT_EQ(r.final_metrics.flipped_triangles, 0u) << path.filename();
+        EXPECT_LE(r.final_metrics.area_distortion_object_weighted,
+                  r.initial_metrics.area_distortion_object_weighted * 1.0001)
+            << path.filename();
+        ++mapped;
+    }
+    EXPECT_GT(mapped, 40);
+}
+
+TEST(AuthalicRealDataTest, SharedHippocampusBeatsTheOriginalCaldAndSem) {
+    CALD_REQUIRE_SHARED_DATA();
+    const GenusZeroMesh mesh(
+        read_mesh(*test::shared_data() / "meshes" / "med_hippocampus_spharmpdm_1002v.off").mesh);
+    const AuthalicResult r = authalic_map(mesh);
+    EXPECT_TRUE(r.certificate.bijective());
+    // Issue 6's table: CALD Ca 1.083, Cs 1.613; SEM Ca 1.025.
+    EXPECT_LT(r.final_metrics.area_distortion, 1.025);
+    EXPECT_LT(r.final_metrics.length_distortion, 1.613);
+}
+
+}  // namespace
+}  // namespace cald
