@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -110,7 +111,8 @@ void project(const PlanarLayout& layout, double log_scale, Vertices& points) {
 
 /// The scale of project() that minimises the area term of the authalic energy, by a coarse
 /// scan and a pattern search, among the scales that fold fewest faces; `points` gets its map.
-double best_scale(const PlanarLayout& layout, const AuthalicEnergy& energy, Vertices& points) {
+double best_scale(const PlanarLayout& layout, const AuthalicEnergy& energy, Vertices& points,
+                  std::optional<double> near = std::nullopt) {
     Vertices trial;
     std::pair<std::size_t, double> best_key{std::numeric_limits<std::size_t>::max(), 0.0};
     double best = 1.0;
@@ -148,8 +150,12 @@ double best_scale(const PlanarLayout& layout, const AuthalicEnergy& energy, Vert
         }
         return false;
     };
-    for (double log_s = 0.25; log_s <= 8.0; log_s += 0.25) consider(log_s);
-    for (double step = 0.125; step > 1e-3;) {
+    if (near) {
+        consider(*near);
+    } else {
+        for (double log_s = 0.25; log_s <= 8.0; log_s += 0.25) consider(log_s);
+    }
+    for (double step = near ? 0.0625 : 0.125; step > 1e-3;) {
         const double centre = best;
         bool improved = false;
         for (const double sign : {1.0, -1.0}) {
@@ -159,6 +165,76 @@ double best_scale(const PlanarLayout& layout, const AuthalicEnergy& energy, Vert
         if (!improved) step *= 0.5;
     }
     return best;
+}
+
+/// Half-cotangent of each face's corners, raised to at least `floor_fraction` of their mean.
+Eigen::Matrix<double, Eigen::Dynamic, 3> positive_half_cotangents(const TriMesh& mesh,
+                                                                  double floor_fraction) {
+    Eigen::Matrix<double, Eigen::Dynamic, 3> c(mesh.num_faces(), 3);
+    for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
+        for (int k = 0; k < 3; ++k) {
+            const Eigen::Vector3d p = mesh.V.row(mesh.F(f, k)).transpose();
+            const Eigen::Vector3d x = mesh.V.row(mesh.F(f, (k + 1) % 3)).transpose() - p;
+            const Eigen::Vector3d y = mesh.V.row(mesh.F(f, (k + 2) % 3)).transpose() - p;
+            c(f, k) = 0.5 * x.dot(y) / x.cross(y).norm();
+        }
+    }
+    const double floor = floor_fraction * c.cwiseAbs().mean();
+    return c.cwiseMax(floor);
+}
+
+/// Edge weights: the sum over the edge's faces of the half-cotangent opposite it times the
+/// face's multiplier.
+Eigen::VectorXd edge_weights(const Topology& topology,
+                             const Eigen::Matrix<double, Eigen::Dynamic, 3>& half_cot,
+                             const Eigen::VectorXd& multiplier) {
+    Eigen::VectorXd w = Eigen::VectorXd::Zero(topology.num_edges());
+    const Faces& fe = topology.face_edges();
+    for (Eigen::Index f = 0; f < fe.rows(); ++f) {
+        for (int k = 0; k < 3; ++k) w(fe(f, (k + 1) % 3)) += multiplier(f) * half_cot(f, k);
+    }
+    return w;
+}
+
+/// The Moebius map of the sphere that takes the point a of the open ball to its centre:
+/// x -> ((1 - |a|^2)(x - a) - |x - a|^2 a) / |x - a|^2 for unit x.
+Eigen::RowVector3d moebius(const Eigen::RowVector3d& x, const Eigen::RowVector3d& a) {
+    const Eigen::RowVector3d d = x - a;
+    const double d2 = d.squaredNorm();
+    return (((1.0 - a.squaredNorm()) * d - d2 * a) / d2).normalized();
+}
+
+/// Moebius balancing (as for conformal spherical maps, e.g. Choi, Lam & Lui 2015): move the
+/// object-area-weighted centroid of the points to the centre of the sphere, which spreads a
+/// region that holds much of the object but little of the sphere. A Moebius map keeps angles
+/// and circles, not great-circle arcs, so each step is kept only if the map stays certified;
+/// otherwise it is halved. Returns the steps taken.
+int balance(const TriMesh& mesh, Vertices& points) {
+    const Eigen::VectorXd area = face_areas(mesh);
+    Eigen::VectorXd weight = Eigen::VectorXd::Zero(mesh.num_vertices());
+    for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
+        for (int k = 0; k < 3; ++k) weight(mesh.F(f, k)) += area(f);
+    }
+    weight /= weight.sum();
+    int steps = 0;
+    for (int round = 0; round < 50; ++round) {
+        const Eigen::RowVector3d centroid = weight.transpose() * points;
+        if (centroid.norm() < 1e-3) break;
+        Eigen::RowVector3d a = centroid;
+        bool moved = false;
+        for (int halving = 0; halving < 8 && !moved; ++halving, a *= 0.5) {
+            Vertices trial(points.rows(), 3);
+            for (Eigen::Index i = 0; i < points.rows(); ++i)
+                trial.row(i) = moebius(points.row(i), a);
+            if (certify_spherical_map(mesh.F, trial).bijective()) {
+                points = std::move(trial);
+                moved = true;
+            }
+        }
+        if (!moved) break;
+        ++steps;
+    }
+    return steps;
 }
 
 }  // namespace
@@ -184,18 +260,59 @@ TutteMap tutte_sphere_map(const GenusZeroMesh& genus_zero, const TutteMapOptions
         cut.max_branches = branches;
         param_detail::CutTree tree = param_detail::cut_tree(genus_zero, cut);
         result.branches = tree.branches;
-        const PlanarLayout layout = draw(genus_zero, std::move(tree), weights);
-        const double log_scale = best_scale(layout, area_energy, result.points);
+        PlanarLayout layout = draw(genus_zero, tree, weights);
+        double log_scale = best_scale(layout, area_energy, result.points);
         result.projection = "stereographic";
         result.certificate = certify_spherical_map(mesh.F, result.points);
-        if (result.certificate.bijective()) return result;
+        if (branches > 0 && options.area_rounds > 0) {
+            // Area rounds: Tutte embeddings again with each face's weights scaled by a power of
+            // its area ratio on the sphere, which lets squeezed regions open up (a weaker
+            // region takes more room). Every round is an embedding of both disks, so only the
+            // projection can fold; the round with the least area energy is kept.
+            const auto half_cot = positive_half_cotangents(mesh, options.weight_floor);
+            const Eigen::VectorXd& object_area = area_energy.object_areas();
+            Eigen::VectorXd multiplier = Eigen::VectorXd::Ones(mesh.num_faces());
+            Vertices best_points = result.points;
+            double best_energy = result.certificate.bijective()
+                                     ? area_energy.value(result.points)
+                                     : std::numeric_limits<double>::infinity();
+            for (int round = 0; round < options.area_rounds; ++round) {
+                for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
+                    const double omega = std::abs(
+                        spherical_triangle_area(result.points.row(mesh.F(f, 0)).transpose(),
+                                                result.points.row(mesh.F(f, 1)).transpose(),
+                                                result.points.row(mesh.F(f, 2)).transpose()));
+                    multiplier(f) = std::clamp(
+                        multiplier(f) * std::pow(std::max(omega, 1e-300) / object_area(f),
+                                                 options.area_exponent),
+                        1e-12, 1e12);
+                }
+                multiplier /= std::exp(multiplier.array().log().mean());
+                layout = draw(genus_zero, tree,
+                              edge_weights(genus_zero.topology(), half_cot, multiplier));
+                log_scale = best_scale(layout, area_energy, result.points, log_scale);
+                const double e = certify_spherical_map(mesh.F, result.points).bijective()
+                                     ? area_energy.value(result.points)
+                                     : std::numeric_limits<double>::infinity();
+                if (e < best_energy) best_energy = e, best_points = result.points;
+            }
+            result.points = std::move(best_points);
+            result.certificate = certify_spherical_map(mesh.F, result.points);
+        }
+        if (result.certificate.bijective()) {
+            result.moebius_steps = balance(mesh, result.points);
+            return result;
+        }
         if (result.certificate.degree == 1 && result.certificate.folded_faces <= 64) {
             // A few nearly degenerate triangles of the outer disk, bent over by the projection
             // (it keeps angles, not straight edges): re-embed the regions around them.
             const UntangleStats stats = untangle(genus_zero, result.points);
             result.certificate = certify_spherical_map(mesh.F, result.points);
             result.untangled_faces = stats.folded_before - stats.folded_after;
-            if (result.certificate.bijective()) return result;
+            if (result.certificate.bijective()) {
+                result.moebius_steps = balance(mesh, result.points);
+                return result;
+            }
         }
         (void)log_scale;
         if (branches == 0) {

@@ -31,6 +31,10 @@ struct TutteMapOptions {
     double weight_floor = 1e-2;
     /// Branches of the cut tree beyond the puncture (cut_tree.h); 0 cuts around its star only.
     int max_branches = 16;
+    /// Area rounds after the first embedding (see tutte_map.cpp), and the power of the area
+    /// ratio that scales each face's weights in each round.
+    int area_rounds = 10;
+    double area_exponent = 0.5;
 };
 
 struct TutteMap {
@@ -40,6 +44,7 @@ struct TutteMap {
     /// Faces that the stereographic projection folded and a local re-embedding (untangle.h)
     /// set right before the start was certified (0 when the projection folded none).
     std::size_t untangled_faces = 0;
+    int moebius_steps = 0;   ///< steps of Moebius balancing kept (each certified)
     std::string projection;  ///< "stereographic" or "central"
     MapCertificate certificate;
 };
