@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -147,6 +149,24 @@ TEST(CliTest, MapIsDeterministicByteForByte) {
                   0);
     }
     EXPECT_EQ(slurp(dir / "a.off"), slurp(dir / "b.off"));
+}
+
+TEST(CliTest, MapIsTheSameForOneAndTwoThreads) {
+    // CHOLMOD's supernodal factorisation calls BLAS, which may use threads; the map must not
+    // depend on how many. The child processes inherit the variables set here.
+    const test::TempDir dir;
+    write_mesh(dir / "e.off", ellipsoid({2.0, 1.0, 0.8}, 4));
+    for (const char* threads : {"1", "2"}) {
+        setenv("OMP_NUM_THREADS", threads, 1);
+        setenv("OPENBLAS_NUM_THREADS", threads, 1);
+        ASSERT_EQ(cald("map -q " + quote((dir / "e.off").string()) + " -o " +
+                       quote((dir / (std::string(threads) + ".off")).string()))
+                      .code,
+                  0);
+    }
+    unsetenv("OMP_NUM_THREADS");
+    unsetenv("OPENBLAS_NUM_THREADS");
+    EXPECT_EQ(slurp(dir / "1.off"), slurp(dir / "2.off"));
 }
 
 TEST(CliTest, MapRefusesAMeshThatFailsTheCheckBeforeAnyWork) {

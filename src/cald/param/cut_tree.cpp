@@ -184,17 +184,22 @@ CutTree cut_tree(const GenusZeroMesh& mesh, const CutTreeOptions& options) {
     // latitude south of the equator, where a great-circle arc bulges towards the pole: an
     // ear's middle corner would fall on the wrong side of its outer edge. Taking a corner into
     // the tree turns the ear into a face of the star, which is drawn exactly.
-    for (int round = 0; round < 64; ++round) {
-        std::vector<char> on_loop(n, 0);
+    // One pass over the faces, and again while a pass takes an ear away; the loop flags are
+    // renewed after each change (the loop moves only where the tree grew).
+    std::vector<char> on_loop(n, 0);
+    const auto mark_loop = [&] {
+        std::fill(on_loop.begin(), on_loop.end(), 0);
         for (const int v : tree.loop) on_loop[static_cast<std::size_t>(v)] = 1;
-        bool changed = false, left = false;
+    };
+    mark_loop();
+    for (bool changed = true; changed;) {
+        changed = false;
         for (Eigen::Index f = 0; f < m.num_faces(); ++f) {
             const auto a = static_cast<std::size_t>(m.F(f, 0));
             const auto b = static_cast<std::size_t>(m.F(f, 1));
             const auto c = static_cast<std::size_t>(m.F(f, 2));
             if (!(on_loop[a] && on_loop[b] && on_loop[c])) continue;
             if (tree.in_tree[a] || tree.in_tree[b] || tree.in_tree[c]) continue;
-            left = true;
             for (const std::size_t v : {a, b, c}) {
                 std::vector<char> grown = tree.in_tree;
                 grown[v] = 1;
@@ -202,12 +207,11 @@ CutTree cut_tree(const GenusZeroMesh& mesh, const CutTreeOptions& options) {
                 if (loop.empty()) continue;
                 tree.in_tree = std::move(grown);
                 tree.loop = std::move(loop);
+                mark_loop();
                 changed = true;
                 break;
             }
-            if (changed) break;
         }
-        if (!left || !changed) break;
     }
     return tree;
 }

@@ -26,15 +26,16 @@ namespace {
 
 using param_detail::Role;
 
-/// The vertex furthest along the principal axis of the vertex cloud (ties: the lowest index).
-int principal_end(const TriMesh& mesh) {
+/// The vertex furthest along the principal axis of the vertex cloud (ties: the lowest index), or
+/// against it for a negative direction.
+int principal_end(const TriMesh& mesh, double direction = 1.0) {
     const Eigen::RowVector3d centre = mesh.V.colwise().mean();
     const Eigen::MatrixX3d centred = mesh.V.rowwise() - centre;
     const Eigen::Matrix3d covariance = centred.transpose() * centred;
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(covariance);
     const Eigen::Vector3d axis = eig.eigenvectors().col(2);
     Eigen::Index best = 0;
-    (centred * axis).maxCoeff(&best);
+    (direction * (centred * axis)).maxCoeff(&best);
     return static_cast<int>(best);
 }
 
@@ -253,10 +254,21 @@ TutteMap tutte_sphere_map(const GenusZeroMesh& genus_zero, const TutteMapOptions
         param_detail::positive_cotangent_weights(mesh, genus_zero.topology(), options.weight_floor);
     const AuthalicEnergy area_energy(mesh, 0.0);
 
-    // 1. Cut along a tree through the extremities; 2. cut around the puncture's star only.
-    for (const int branches : {options.max_branches, 0}) {
+    // Cut along a tree through the extremities, rooted at either end of the principal axis
+    // (each tree draws different triangles near its loop, which the projection may fold), with
+    // fewer branches next; last, cut around the puncture's star only.
+    const int chosen = result.puncture;
+    const int other = options.puncture >= 0 ? chosen : principal_end(mesh, -1.0);
+    const std::pair<int, int> attempts[] = {{chosen, options.max_branches},
+                                            {other, options.max_branches},
+                                            {chosen, std::min(options.max_branches, 4)},
+                                            {other, std::min(options.max_branches, 4)},
+                                            {chosen, 0}};
+    for (const auto& [root, branches] : attempts) {
+        if (branches == 0 && root != chosen) continue;
+        result.puncture = root;
         param_detail::CutTreeOptions cut;
-        cut.root = result.puncture;
+        cut.root = root;
         cut.max_branches = branches;
         param_detail::CutTree tree = param_detail::cut_tree(genus_zero, cut);
         result.branches = tree.branches;
