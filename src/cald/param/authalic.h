@@ -37,7 +37,7 @@ struct AuthalicOptions {
     double shape_weight = 0.01;
     int max_iterations = 5000;
     /// Stop when the energy has fallen by less than this fraction over `window` iterations.
-    double tolerance = 1e-4;
+    double tolerance = 1e-3;
     int window = 10;
     int memory = 8;  ///< L-BFGS pairs kept
     /// Largest move of a point in one step, radians (a trust cap on the first steps).

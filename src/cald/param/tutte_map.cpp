@@ -110,6 +110,25 @@ void project(const PlanarLayout& layout, double log_scale, Vertices& points) {
     }
 }
 
+/// sum_t (a_t + A_t) log^2(a_t / A_t): the area term weighted by object and sphere area alike,
+/// so that neither a squeezed region nor an inflated one (the star of the tree can take half
+/// the sphere cheaply in object-area weights) is favoured; infinite if a face folds.
+double balanced_area_energy(const AuthalicEnergy& energy, const Vertices& points) {
+    const Faces& faces = energy.faces();
+    const Eigen::VectorXd& object = energy.object_areas();
+    double e = 0.0;
+    for (Eigen::Index f = 0; f < faces.rows(); ++f) {
+        const Eigen::Vector3d a = points.row(faces(f, 0)).transpose();
+        const Eigen::Vector3d b = points.row(faces(f, 1)).transpose();
+        const Eigen::Vector3d c = points.row(faces(f, 2)).transpose();
+        if (!(spherical_orientation(a, b, c) > 0.0)) return std::numeric_limits<double>::infinity();
+        const double omega = spherical_triangle_area(a, b, c);
+        const double log_ratio = std::log(omega / object(f));
+        e += (omega + object(f)) * log_ratio * log_ratio;
+    }
+    return e;
+}
+
 /// The scale of project() that minimises the area term of the authalic energy, by a coarse
 /// scan and a pattern search, among the scales that fold fewest faces; `points` gets its map.
 double best_scale(const PlanarLayout& layout, const AuthalicEnergy& energy, Vertices& points,
@@ -117,26 +136,9 @@ double best_scale(const PlanarLayout& layout, const AuthalicEnergy& energy, Vert
     Vertices trial;
     std::pair<std::size_t, double> best_key{std::numeric_limits<std::size_t>::max(), 0.0};
     double best = 1.0;
-    const Faces& faces = energy.faces();
-    const Eigen::VectorXd& object = energy.object_areas();
     const auto consider = [&](double log_s) {
         project(layout, log_s, trial);
-        // Weighted by object and sphere area alike, so that neither a squeezed region nor an
-        // inflated one (the star of the tree can take half the sphere cheaply in object-area
-        // weights) is favoured.
-        double e = 0.0;
-        for (Eigen::Index f = 0; f < faces.rows() && std::isfinite(e); ++f) {
-            const Eigen::Vector3d a = trial.row(faces(f, 0)).transpose();
-            const Eigen::Vector3d b = trial.row(faces(f, 1)).transpose();
-            const Eigen::Vector3d c = trial.row(faces(f, 2)).transpose();
-            if (!(spherical_orientation(a, b, c) > 0.0)) {
-                e = std::numeric_limits<double>::infinity();
-                break;
-            }
-            const double omega = spherical_triangle_area(a, b, c);
-            const double log_ratio = std::log(omega / object(f));
-            e += (omega + object(f)) * log_ratio * log_ratio;
-        }
+        const double e = balanced_area_energy(energy, trial);
         std::pair<std::size_t, double> key{0, e};
         if (!std::isfinite(e)) {
             // Folded: rank by the number of folded faces (then by scale, deterministically).
@@ -154,9 +156,9 @@ double best_scale(const PlanarLayout& layout, const AuthalicEnergy& energy, Vert
     if (near) {
         consider(*near);
     } else {
-        for (double log_s = 0.25; log_s <= 8.0; log_s += 0.25) consider(log_s);
+        for (double log_s = 0.25; log_s <= 8.0; log_s += 0.5) consider(log_s);
     }
-    for (double step = near ? 0.0625 : 0.125; step > 1e-3;) {
+    for (double step = near ? 0.0625 : 0.25; step > 1e-2;) {
         const double centre = best;
         bool improved = false;
         for (const double sign : {1.0, -1.0}) {
@@ -264,8 +266,21 @@ TutteMap tutte_sphere_map(const GenusZeroMesh& genus_zero, const TutteMapOptions
                                             {chosen, std::min(options.max_branches, 4)},
                                             {other, std::min(options.max_branches, 4)},
                                             {chosen, 0}};
+    // The first certified tree start and the star start compete: the tree keeps protrusions
+    // from crowding, but on a folded surface without long limbs (a cortex) the star start is
+    // better balanced. The one with the lower balanced area energy is kept.
+    std::optional<TutteMap> tree_start;
+    const auto finish = [&](TutteMap candidate) {
+        candidate.moebius_steps = balance(mesh, candidate.points);
+        if (!tree_start) return candidate;
+        return balanced_area_energy(area_energy, tree_start->points) <=
+                       balanced_area_energy(area_energy, candidate.points)
+                   ? *tree_start
+                   : candidate;
+    };
     for (const auto& [root, branches] : attempts) {
         if (branches == 0 && root != chosen) continue;
+        if (branches > 0 && tree_start) continue;
         result.puncture = root;
         param_detail::CutTreeOptions cut;
         cut.root = root;
@@ -288,7 +303,7 @@ TutteMap tutte_sphere_map(const GenusZeroMesh& genus_zero, const TutteMapOptions
             double best_energy = result.certificate.bijective()
                                      ? area_energy.value(result.points)
                                      : std::numeric_limits<double>::infinity();
-            for (int round = 0; round < options.area_rounds; ++round) {
+            for (int round = 0, stale = 0; round < options.area_rounds && stale < 3; ++round) {
                 for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
                     const double omega = std::abs(
                         spherical_triangle_area(result.points.row(mesh.F(f, 0)).transpose(),
@@ -306,14 +321,25 @@ TutteMap tutte_sphere_map(const GenusZeroMesh& genus_zero, const TutteMapOptions
                 const double e = certify_spherical_map(mesh.F, result.points).bijective()
                                      ? area_energy.value(result.points)
                                      : std::numeric_limits<double>::infinity();
-                if (e < best_energy) best_energy = e, best_points = result.points;
+                if (e < best_energy) {
+                    best_energy = e, best_points = result.points, stale = 0;
+                } else if (std::isfinite(e)) {
+                    ++stale;  // the rounds oscillate once they have done their work
+                }
             }
             result.points = std::move(best_points);
             result.certificate = certify_spherical_map(mesh.F, result.points);
         }
+        const auto keep = [&] {
+            if (branches > 0) {
+                tree_start = result;
+                tree_start->moebius_steps = balance(mesh, tree_start->points);
+            }
+        };
         if (result.certificate.bijective()) {
-            result.moebius_steps = balance(mesh, result.points);
-            return result;
+            if (branches == 0) return finish(result);
+            keep();
+            continue;
         }
         if (result.certificate.degree == 1 && result.certificate.folded_faces <= 64) {
             // A few nearly degenerate triangles of the outer disk, bent over by the projection
@@ -322,8 +348,9 @@ TutteMap tutte_sphere_map(const GenusZeroMesh& genus_zero, const TutteMapOptions
             result.certificate = certify_spherical_map(mesh.F, result.points);
             result.untangled_faces = stats.folded_before - stats.folded_after;
             if (result.certificate.bijective()) {
-                result.moebius_steps = balance(mesh, result.points);
-                return result;
+                if (branches == 0) return finish(result);
+                keep();
+                continue;
             }
         }
         (void)log_scale;
@@ -339,10 +366,11 @@ TutteMap tutte_sphere_map(const GenusZeroMesh& genus_zero, const TutteMapOptions
             result.points.row(result.puncture) << 0.0, 0.0, -1.0;
             result.projection = "central";
             result.certificate = certify_spherical_map(mesh.F, result.points);
-            if (result.certificate.bijective()) return result;
+            if (result.certificate.bijective()) return finish(result);
         }
         if (branches == 0) break;
     }
+    if (tree_start) return *tree_start;
     throw NumericalError(
         "tutte_sphere_map: the embedding lost " + std::to_string(result.certificate.folded_faces) +
         " triangles to rounding (first: face " + std::to_string(result.certificate.first_folded) +
