@@ -4,7 +4,8 @@
 #   core <- remesh
 #   core <- volume (label maps: voxel topology repair, surface extraction)
 #   core <- repair (mesh repair and decimation, through CGAL; kept out of the core)
-# core and sh depend on Eigen only, param adds CHOLMOD, io adds zlib and libgiftiio; nothing
+# core and sh depend on Eigen only, param adds CHOLMOD (and OpenMP, for the loop over faces of
+# the authalic energy), io adds zlib and libgiftiio; nothing
 # here prints or exits.
 # io also links libpng privately, for geometry images (io/image_io.cpp), and libnifti2 for label
 # maps (io/volume_io.cpp).
@@ -71,7 +72,8 @@ add_library(cald_param
     param/tutte_map.cpp
     param/untangle.cpp)
 add_library(cald::param ALIAS cald_param)
-target_link_libraries(cald_param PUBLIC cald_core cald_sh PRIVATE CHOLMOD::CHOLMOD cald_warnings)
+target_link_libraries(cald_param PUBLIC cald_core cald_sh
+    PRIVATE CHOLMOD::CHOLMOD OpenMP::OpenMP_CXX cald_warnings)
 
 add_library(cald_remesh
     remesh/geometry_image.cpp

@@ -26,14 +26,11 @@ double spherical_orientation(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
     return a.dot((b - a).cross(c - a));
 }
 
-double spherical_triangle_area(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                               const Eigen::Vector3d& c) {
-    const double det = spherical_orientation(a, b, c);
-    const double denominator = 1.0 + a.dot(b) + b.dot(c) + c.dot(a);
+double solid_angle(double det, double denominator) {
     // For the small triangles of a fine map det / denominator is tiny, and the odd Taylor series
     // of atan to t^13 equals atan2 to rounding (the first term left out is below
     // t^14 / 15 < 3e-17 relative for |t| <= 0.08) at a fraction of libm's cost: this is the
-    // innermost call of local smoothing.
+    // innermost call of local smoothing and of the authalic energy.
     if (denominator > 0.0) {
         const double t = det / denominator;
         if (std::abs(t) <= 0.08) {
@@ -47,6 +44,11 @@ double spherical_triangle_area(const Eigen::Vector3d& a, const Eigen::Vector3d& 
         }
     }
     return 2.0 * std::atan2(det, denominator);
+}
+
+double spherical_triangle_area(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                               const Eigen::Vector3d& c) {
+    return solid_angle(spherical_orientation(a, b, c), 1.0 + a.dot(b) + b.dot(c) + c.dot(a));
 }
 
 Eigen::VectorXd spherical_face_areas(const Vertices& sphere, const Faces& faces) {

@@ -19,6 +19,9 @@ namespace cald {
 /// is the triangle's orientation seen from outside, positive counter-clockwise.
 [[nodiscard]] double spherical_orientation(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                            const Eigen::Vector3d& c);
+/// 2 atan2(det, denominator), the solid angle of a spherical triangle from its triple product
+/// and 1 + a.b + b.c + c.a (Van Oosterom & Strackee), with a fast exact path for small ones.
+[[nodiscard]] double solid_angle(double det, double denominator);
 /// Signed area of the spherical triangle with unit-vector corners a, b, c (its solid angle),
 /// positive when a, b, c run counter-clockwise seen from outside. Van Oosterom & Strackee (1983):
 /// tan(E / 2) = a . (b x c) / (1 + a . b + b . c + c . a).

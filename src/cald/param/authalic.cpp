@@ -93,6 +93,7 @@ AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& op
 
     t0 = Clock::now();
     const AuthalicEnergy energy(object, options.shape_weight);
+    const AuthalicEnergy area_only(object, 0.0);
     Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> metric;
     metric.compute(sobolev_metric(object, energy.object_areas(), options.preconditioner_shift));
     if (metric.info() != Eigen::Success) {
@@ -180,8 +181,15 @@ AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& op
         if (options.progress) options.progress({it, e});
         const auto w = static_cast<std::size_t>(options.window);
         if (result.history.size() > w) {
+            // Converged: the energy falls by less than the tolerance over the window, and the
+            // area is nearly preserved (mean log^2 ratio below 0.01, Ca about 1.1 or less), so
+            // that the slow opening of a squeezed limb is not taken for the end; or it falls by
+            // less than 1e-6 of itself: a stall, whatever the map.
             const double before = result.history[result.history.size() - 1 - w].energy;
-            if (before - e <= options.tolerance * std::abs(e)) {
+            const double fall = before - e;
+            if (fall <= 1e-6 * std::abs(e) ||
+                (fall <= options.tolerance * std::abs(e) &&
+                 area_only.value(x) <= 0.01 * 4.0 * std::numbers::pi)) {
                 result.converged = true;
                 break;
             }

@@ -156,6 +156,7 @@ double best_scale(const PlanarLayout& layout, const AuthalicEnergy& energy, Vert
     if (near) {
         consider(*near);
     } else {
+        for (const double log_s : {0.02, 0.05, 0.1}) consider(log_s);
         for (double log_s = 0.25; log_s <= 8.0; log_s += 0.5) consider(log_s);
     }
     for (double step = near ? 0.0625 : 0.25; step > 1e-2;) {
