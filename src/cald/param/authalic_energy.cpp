@@ -77,12 +77,17 @@ double AuthalicEnergy::evaluate(const Vertices& points, Vertices* gradient) cons
         const double Q = 0.5 * (cot_(f, 0) * bc.squaredNorm() + cot_(f, 1) * ac.squaredNorm() +
                                 cot_(f, 2) * ab.squaredNorm());
         const double mips = Q / S;
-        energy(f) = A * (log_ratio * log_ratio + shape_weight_ * (mips - 2.0));
+        // The area term weighted by the mean of object and sphere area: weighted by object
+        // area alone, a region that the map inflates (little object, much sphere) costs almost
+        // nothing, and Ca (eq. 3, sphere-area weights) stays high while Ca_obj is 1.02.
+        const double weight = 0.5 * (A + omega(f));
+        energy(f) = weight * log_ratio * log_ratio + A * shape_weight_ * (mips - 2.0);
         if constexpr (WithGradient) {
             // d omega = 2 (denom d det - det d denom) / (det^2 + denom^2), with
             // d det / d a = b x c and d denom / d a = b + c (and cyclically).
             const double scale = 2.0 / (det * det + denom * denom);
-            const double d_omega = A * 2.0 * log_ratio / omega(f);
+            const double d_omega =
+                0.5 * log_ratio * log_ratio + weight * 2.0 * log_ratio / omega(f);
             const Eigen::Vector3d ga = scale * (denom * b.cross(c) - det * (b + c));
             const Eigen::Vector3d gb = scale * (denom * c.cross(a) - det * (a + c));
             const Eigen::Vector3d gc = scale * (denom * a.cross(b) - det * (a + b));

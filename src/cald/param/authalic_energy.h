@@ -1,7 +1,7 @@
 #pragma once
 // The energy the authalic map minimises: area distortion with a conformal (angle) term.
 //
-//   E = sum_t A_t [ log^2(a_t / A_t) + mu (Q_t / S_t - 2) ]
+//   E = sum_t [ (A_t + a_t) / 2 log^2(a_t / A_t) + mu A_t (Q_t / S_t - 2) ]
 //
 // A_t is the object triangle's area (the object scaled to total area 4 pi), a_t the exact area of
 // its spherical triangle (the solid angle, Van Oosterom & Strackee 1983), S_t the area of its chord
@@ -12,7 +12,9 @@
 // map (Ca = 1, eq. 3 of Shen & Makedon 2006) and the second only for a conformal one; both grow
 // without bound as a triangle collapses, so a descent that keeps the energy finite cannot fold a
 // triangle through zero area. The first term is scale-free in log a_t, which keeps regions that a
-// conformal start squeezes by 1e-10 within reach of a line search.
+// conformal start squeezes by 1e-10 within reach of a line search; it is weighted by the mean of
+// object and sphere area, so that a region the map inflates costs as much as one it squeezes
+// (Ca weights by sphere area, Ca_obj by object area: the energy answers to both).
 
 #include <Eigen/Core>
 
