@@ -1,10 +1,11 @@
 // From label maps to mapped surfaces: every label of every volume in ../shared/data/volumes,
 // through the same steps as `cald surface` (select, voxel topology repair, extraction, decimation,
-// check) and then the CALD map, with quality and time side by side.
+// check) and then the spherical map (authalic by default, as `cald map`; --map-method cald for
+// the paper's), with quality and time side by side.
 //
 //   build/release/bench/bench_surface [--volumes DIR] [--only NAME] [--method isosurface|voxel]
 //                                     [--target-vertices 3000] [--min-vertices 1000]
-//                                     [--max-labels N] [--no-map]
+//                                     [--max-labels N] [--no-map] [--map-method authalic|cald]
 //                                     [--markdown OUT.md]
 // One row per (file, label); binary masks have one label. The summary counts the labels whose
 // surface passes check_mesh and the ones whose map has flipped triangles.
@@ -22,6 +23,7 @@
 #include "cald/core/genus_zero_mesh.h"
 #include "cald/core/subdivide.h"
 #include "cald/io/volume_io.h"
+#include "cald/param/authalic.h"
 #include "cald/param/cald.h"
 #include "cald/repair/decimate.h"
 #include "cald/volume/select.h"
@@ -50,7 +52,7 @@ std::string stem(const std::filesystem::path& p) {
 int main(int argc, char** argv) {
     const std::filesystem::path source = CALD_SOURCE_DIR;
     std::filesystem::path dir = source / ".." / "shared" / "data" / "volumes";
-    std::string only, method = "isosurface", markdown_path;
+    std::string only, method = "isosurface", markdown_path, map_method = "authalic";
     std::size_t target = 3000, max_labels = 0, min_vertices = 1000;
     bool map = true;
     for (int i = 1; i < argc; ++i) {
@@ -69,13 +71,16 @@ int main(int argc, char** argv) {
             max_labels = std::stoul(argv[++i]);
         else if (a == "--no-map")
             map = false;
+        else if (a == "--map-method" && i + 1 < argc &&
+                 (std::string(argv[i + 1]) == "authalic" || std::string(argv[i + 1]) == "cald"))
+            map_method = argv[++i];
         else if (a == "--markdown" && i + 1 < argc)
             markdown_path = argv[++i];
         else {
             std::fprintf(stderr,
                          "usage: bench_surface [--volumes DIR] [--only NAME] [--method "
                          "isosurface|voxel] [--target-vertices N] [--min-vertices N] [--max-labels "
-                         "N] [--no-map] "
+                         "N] [--no-map] [--map-method authalic|cald] "
                          "[--markdown OUT.md]\n");
             return 1;
         }
@@ -152,12 +157,15 @@ int main(int argc, char** argv) {
                 long flips = -1;
                 if (map && check.can_map_to_sphere) {
                     t = Clock::now();
-                    const cald::CaldResult r = cald::cald_map(cald::GenusZeroMesh(mesh));
+                    const cald::GenusZeroMesh genus_zero(mesh);
+                    const cald::DistortionMetrics m =
+                        map_method == "cald" ? cald::cald_map(genus_zero).final_input_metrics
+                                             : cald::authalic_map(genus_zero).final_metrics;
                     map_s = seconds_since(t);
                     total_map += map_s;
-                    ca = r.final_input_metrics.area_distortion;
-                    cs = r.final_input_metrics.length_distortion;
-                    flips = static_cast<long>(r.final_input_metrics.flipped_triangles);
+                    ca = m.area_distortion;
+                    cs = m.length_distortion;
+                    flips = static_cast<long>(m.flipped_triangles);
                     ++mapped;
                     with_flips += flips > 0;
                 }
@@ -185,9 +193,9 @@ int main(int argc, char** argv) {
     }
     std::snprintf(buf, sizeof buf,
                   "\n%d labels: %d surfaces pass the check, %d errors; %d mapped, %d with flipped "
-                  "triangles; surface time %.1f s, map time %.1f s (method %s, target %zu)",
+                  "triangles; surface time %.1f s, map time %.1f s (method %s, target %zu, map %s)",
                   rows, passed, failed, mapped, with_flips, total_surface, total_map,
-                  method.c_str(), target);
+                  method.c_str(), target, map_method.c_str());
     emit(buf);
     if (!markdown_path.empty()) std::ofstream(markdown_path) << md;
     return 0;

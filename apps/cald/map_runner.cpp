@@ -9,6 +9,7 @@
 #include <numbers>
 #include <optional>
 
+#include "cald/core/errors.h"
 #include "cald/core/geometry.h"
 #include "cald/core/subdivide.h"
 
@@ -83,7 +84,15 @@ void map_authalic(MapRequest& request, const GenusZeroMesh& mesh, MapRun& run,
         if (fine.num_vertices() > mesh.mesh().num_vertices()) refined.emplace(std::move(fine));
     }
     const GenusZeroMesh& target = refined ? *refined : mesh;
-    run.authalic = authalic_map(target, request.authalic);
+    try {
+        run.authalic = authalic_map(target, request.authalic);
+    } catch (const NumericalError& e) {
+        // No certified start (sponge-like surfaces with hundreds of thin tunnels): say what
+        // the user can do rather than only what failed.
+        throw NumericalError(std::string(e.what()) +
+                             ". `--method cald` maps it without the certificate of "
+                             "bijectivity; smoothing or coarsening the surface may also help");
+    }
     request.authalic.progress = nullptr;
     if (!request.quiet && elapsed() >= 1.0) std::cerr << "\n";
 
