@@ -36,7 +36,9 @@ struct AuthalicOptions {
     /// length distortion Cs) better at the cost of area distortion Ca.
     double shape_weight = 0.01;
     int max_iterations = 5000;
-    /// Stop when the energy has fallen by less than this fraction over `window` iterations.
+    /// Stop when the energy has fallen by less than this fraction over `window` iterations and
+    /// the area is nearly preserved (mean log^2 area ratio below 0.01); a fall below 1e-6 of
+    /// the energy stops the descent in any case.
     double tolerance = 1e-3;
     int window = 10;
     int memory = 8;  ///< L-BFGS pairs kept
