@@ -279,7 +279,10 @@ TutteMap tutte_sphere_map(const GenusZeroMesh& genus_zero, const TutteMapOptions
                    ? *tree_start
                    : candidate;
     };
-    for (const auto& [root, branches] : attempts) {
+    for (const auto& attempt : attempts) {
+        // Plain names rather than a structured binding: the lambdas below capture them, which
+        // clang 14 (the fuzzing build) does not allow for bindings.
+        const int root = attempt.first, branches = attempt.second;
         if (branches == 0 && root != chosen) continue;
         if (branches > 0 && tree_start) continue;
         result.puncture = root;
