@@ -17,6 +17,7 @@ endfunction()
 
 cald_test(test_core
     core/test_check.cpp
+    core/test_collapse_hierarchy.cpp
     core/test_genus_zero_mesh.cpp
     core/test_geometry.cpp
     core/test_polygon.cpp

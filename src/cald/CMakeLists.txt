@@ -12,6 +12,7 @@
 
 add_library(cald_core
     core/check.cpp
+    core/collapse_hierarchy.cpp
     core/errors.cpp
     core/genus_zero_mesh.cpp
     core/geometry.cpp

@@ -1,0 +1,116 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "cald/core/check.h"
+#include "cald/core/collapse_hierarchy.h"
+#include "cald/core/errors.h"
+#include "cald/core/shapes.h"
+
+namespace cald {
+namespace {
+
+/// The alive part of a splitter's state as a mesh of its own.
+TriMesh alive_mesh(const TriMesh& full, const Faces& faces, const std::vector<char>& face_alive,
+                   const std::vector<char>& vertex_alive) {
+    std::vector<int> index(vertex_alive.size(), -1);
+    TriMesh m;
+    m.V.resize(std::count(vertex_alive.begin(), vertex_alive.end(), char{1}), 3);
+    int next = 0;
+    for (std::size_t v = 0; v < vertex_alive.size(); ++v) {
+        if (!vertex_alive[v]) continue;
+        index[v] = next;
+        m.V.row(next++) = full.V.row(static_cast<Eigen::Index>(v));
+    }
+    m.F.resize(std::count(face_alive.begin(), face_alive.end(), char{1}), 3);
+    Eigen::Index row = 0;
+    for (Eigen::Index f = 0; f < faces.rows(); ++f) {
+        if (!face_alive[static_cast<std::size_t>(f)]) continue;
+        for (int k = 0; k < 3; ++k) {
+            const int v = faces(f, k);
+            EXPECT_GE(index[static_cast<std::size_t>(v)], 0)
+                << "face " << f << " uses a removed vertex";
+            m.F(row, k) = index[static_cast<std::size_t>(v)];
+        }
+        ++row;
+    }
+    return m;
+}
+
+void expect_genus_zero(const TriMesh& m, const std::string& where) {
+    const MeshReport report = check_mesh(m);
+    EXPECT_EQ(report.boundary_edges, 0u) << where;
+    EXPECT_EQ(report.non_manifold_edges + report.non_manifold_vertices, 0u) << where;
+    EXPECT_EQ(report.components, 1u) << where;
+    EXPECT_EQ(report.euler_characteristic, 2) << where;
+    EXPECT_TRUE(report.consistently_oriented) << where;
+}
+
+TEST(CollapseHierarchyTest, ReachesATetrahedron) {
+    const GenusZeroMesh mesh(ellipsoid({3.0, 1.0, 0.5}, 3));
+    const CollapseHierarchy h = build_collapse_hierarchy(mesh);
+    EXPECT_EQ(std::count(h.vertex_alive.begin(), h.vertex_alive.end(), char{1}), 4);
+    EXPECT_EQ(std::count(h.face_alive.begin(), h.face_alive.end(), char{1}), 4);
+    EXPECT_EQ(static_cast<Eigen::Index>(h.collapses.size()), mesh.mesh().num_vertices() - 4);
+}
+
+TEST(CollapseHierarchyTest, EveryLevelIsAClosedGenusZeroManifold) {
+    const GenusZeroMesh mesh(cube(4));
+    const CollapseHierarchy h = build_collapse_hierarchy(mesh);
+    VertexSplitter s(h);
+    expect_genus_zero(alive_mesh(mesh.mesh(), s.faces(), s.face_alive(), s.vertex_alive()), "base");
+    while (s.remaining() > 0) {
+        const HalfEdgeCollapse& c = s.split();
+        EXPECT_NE(c.removed, c.kept);
+        expect_genus_zero(alive_mesh(mesh.mesh(), s.faces(), s.face_alive(), s.vertex_alive()),
+                          "after putting back vertex " + std::to_string(c.removed));
+    }
+}
+
+TEST(CollapseHierarchyTest, UndoingEverySplitGivesTheOriginalFaces) {
+    const GenusZeroMesh mesh(icosphere(3));
+    const CollapseHierarchy h = build_collapse_hierarchy(mesh);
+    VertexSplitter s(h);
+    while (s.remaining() > 0) s.split();
+    EXPECT_EQ(s.faces(), mesh.mesh().F);
+    EXPECT_TRUE(
+        std::all_of(s.face_alive().begin(), s.face_alive().end(), [](char a) { return a; }));
+    EXPECT_EQ(s.alive_vertices(), mesh.mesh().num_vertices());
+}
+
+TEST(CollapseHierarchyTest, StopsAtTheTarget) {
+    const GenusZeroMesh mesh(icosphere(2));
+    const CollapseHierarchy h = build_collapse_hierarchy(mesh, {.target_vertices = 50});
+    EXPECT_EQ(std::count(h.vertex_alive.begin(), h.vertex_alive.end(), char{1}), 50);
+}
+
+TEST(CollapseHierarchyTest, TheTetrahedronIsItsOwnBase) {
+    const GenusZeroMesh mesh(tetrahedron());
+    const CollapseHierarchy h = build_collapse_hierarchy(mesh);
+    EXPECT_TRUE(h.collapses.empty());
+    EXPECT_EQ(h.faces, mesh.mesh().F);
+}
+
+TEST(CollapseHierarchyTest, RefusesATargetBelowFour) {
+    const GenusZeroMesh mesh(icosphere(1));
+    try {
+        (void)build_collapse_hierarchy(mesh, {.target_vertices = 3});
+        FAIL() << "expected InvalidArgumentError";
+    } catch (const InvalidArgumentError& e) {
+        EXPECT_NE(std::string(e.what()).find("target_vertices"), std::string::npos);
+    }
+}
+
+TEST(CollapseHierarchyTest, IsDeterministic) {
+    const GenusZeroMesh mesh(ellipsoid({1.0, 2.0, 0.7}, 2));
+    const CollapseHierarchy a = build_collapse_hierarchy(mesh);
+    const CollapseHierarchy b = build_collapse_hierarchy(mesh);
+    ASSERT_EQ(a.collapses.size(), b.collapses.size());
+    for (std::size_t i = 0; i < a.collapses.size(); ++i) {
+        EXPECT_EQ(a.collapses[i].removed, b.collapses[i].removed);
+        EXPECT_EQ(a.collapses[i].kept, b.collapses[i].kept);
+    }
+}
+
+}  // namespace
+}  // namespace cald
