@@ -20,6 +20,11 @@ namespace cald {
 [[nodiscard]] double signed_volume(const TriMesh& mesh);
 /// Length of each edge of each face: entry (f, k) is |V(F(f, k+1)) - V(F(f, k))|.
 [[nodiscard]] Eigen::Matrix<double, Eigen::Dynamic, 3> face_edge_lengths(const TriMesh& mesh);
+/// Cotangent of the angle at each corner of each face (#F by 3): entry (f, k) is dot(x, y) /
+/// |cross(x, y)| for the edges x, y from corner k to corners k + 1 and k + 2: the angle opposite
+/// the edge from corner k + 1 to corner k + 2. Negative for an obtuse angle; not finite where
+/// cross(x, y) = 0 (a face of zero area).
+[[nodiscard]] Eigen::Matrix<double, Eigen::Dynamic, 3> corner_cotangents(const TriMesh& mesh);
 /// Area-weighted centroid of the surface.
 [[nodiscard]] Eigen::Vector3d surface_centroid(const TriMesh& mesh);
 /// Length of the diagonal of the axis-aligned bounding box of the vertices (0 for no vertex).

@@ -4,7 +4,6 @@
 #include "cald/param/authalic.h"
 
 #include <Eigen/CholmodSupport>
-#include <Eigen/Geometry>
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <chrono>
@@ -38,12 +37,10 @@ Eigen::SparseMatrix<double> sobolev_metric(const TriMesh& mesh, const Eigen::Vec
     const auto n = mesh.num_vertices();
     std::vector<Eigen::Triplet<double>> t;
     t.reserve(static_cast<std::size_t>(mesh.num_faces() * 12));
+    const Eigen::Matrix<double, Eigen::Dynamic, 3> cot = corner_cotangents(mesh);
     for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
         for (int k = 0; k < 3; ++k) {
-            const Eigen::Vector3d p = mesh.V.row(mesh.F(f, k)).transpose();
-            const Eigen::Vector3d x = mesh.V.row(mesh.F(f, (k + 1) % 3)).transpose() - p;
-            const Eigen::Vector3d y = mesh.V.row(mesh.F(f, (k + 2) % 3)).transpose() - p;
-            const double w = std::max(0.5 * x.dot(y) / x.cross(y).norm(), 0.05);
+            const double w = std::max(0.5 * cot(f, k), 0.05);
             const int a = mesh.F(f, (k + 1) % 3), b = mesh.F(f, (k + 2) % 3);
             t.emplace_back(a, a, w + shift * area(f) / 3.0);
             t.emplace_back(b, b, w);

@@ -16,18 +16,10 @@ namespace cald {
 AuthalicEnergy::AuthalicEnergy(const TriMesh& object, double shape_weight)
     : faces_(object.F),
       area_(face_areas(object)),
-      cot_(object.num_faces(), 3),
+      cot_(corner_cotangents(object)),
       shape_weight_(shape_weight),
       vertices_(object.num_vertices()) {
     area_ *= 4.0 * std::numbers::pi / area_.sum();
-    for (Eigen::Index f = 0; f < faces_.rows(); ++f) {
-        for (int k = 0; k < 3; ++k) {
-            const Eigen::Vector3d p = object.V.row(faces_(f, k)).transpose();
-            const Eigen::Vector3d x = object.V.row(faces_(f, (k + 1) % 3)).transpose() - p;
-            const Eigen::Vector3d y = object.V.row(faces_(f, (k + 2) % 3)).transpose() - p;
-            cot_(f, k) = x.dot(y) / x.cross(y).norm();
-        }
-    }
 }
 
 double AuthalicEnergy::value(const Vertices& points) const {

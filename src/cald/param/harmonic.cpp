@@ -1,12 +1,13 @@
 #include "cald/param/harmonic.h"
 
 #include <Eigen/CholmodSupport>
-#include <Eigen/Geometry>
 #include <Eigen/SparseCore>
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "cald/core/errors.h"
+#include "cald/core/geometry.h"
 
 namespace cald::param_detail {
 
@@ -33,14 +34,12 @@ Eigen::VectorXd positive_cotangent_weights(const TriMesh& mesh, const Topology& 
                                            double floor_fraction) {
     Eigen::VectorXd w = Eigen::VectorXd::Zero(topology.num_edges());
     const Faces& fe = topology.face_edges();
+    const Eigen::Matrix<double, Eigen::Dynamic, 3> cot = corner_cotangents(mesh);
     for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
         for (int k = 0; k < 3; ++k) {
-            // The angle at corner k is opposite the edge from corner k + 1 to corner k + 2.
-            const Eigen::Vector3d p = mesh.V.row(mesh.F(f, k)).transpose();
-            const Eigen::Vector3d x = mesh.V.row(mesh.F(f, (k + 1) % 3)).transpose() - p;
-            const Eigen::Vector3d y = mesh.V.row(mesh.F(f, (k + 2) % 3)).transpose() - p;
-            const double sine = x.cross(y).norm();
-            if (sine > 0.0) w(fe(f, (k + 1) % 3)) += 0.5 * x.dot(y) / sine;
+            // The angle at corner k is opposite the edge from corner k + 1 to corner k + 2. A
+            // corner of a degenerate face (no finite cotangent) adds nothing.
+            if (std::isfinite(cot(f, k))) w(fe(f, (k + 1) % 3)) += 0.5 * cot(f, k);
         }
     }
     const double floor = floor_fraction * w.cwiseAbs().mean();

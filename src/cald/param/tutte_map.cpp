@@ -174,15 +174,7 @@ double best_scale(const PlanarLayout& layout, const AuthalicEnergy& energy, Vert
 /// Half-cotangent of each face's corners, raised to at least `floor_fraction` of their mean.
 Eigen::Matrix<double, Eigen::Dynamic, 3> positive_half_cotangents(const TriMesh& mesh,
                                                                   double floor_fraction) {
-    Eigen::Matrix<double, Eigen::Dynamic, 3> c(mesh.num_faces(), 3);
-    for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
-        for (int k = 0; k < 3; ++k) {
-            const Eigen::Vector3d p = mesh.V.row(mesh.F(f, k)).transpose();
-            const Eigen::Vector3d x = mesh.V.row(mesh.F(f, (k + 1) % 3)).transpose() - p;
-            const Eigen::Vector3d y = mesh.V.row(mesh.F(f, (k + 2) % 3)).transpose() - p;
-            c(f, k) = 0.5 * x.dot(y) / x.cross(y).norm();
-        }
-    }
+    const Eigen::Matrix<double, Eigen::Dynamic, 3> c = 0.5 * corner_cotangents(mesh);
     const double floor = floor_fraction * c.cwiseAbs().mean();
     return c.cwiseMax(floor);
 }
