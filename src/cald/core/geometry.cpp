@@ -25,6 +25,19 @@ Eigen::VectorXd face_areas(const TriMesh& mesh) {
     return areas;
 }
 
+Eigen::VectorXd lumped_vertex_areas(const TriMesh& mesh) {
+    return lumped_vertex_areas(mesh, face_areas(mesh));
+}
+
+Eigen::VectorXd lumped_vertex_areas(const TriMesh& mesh, const Eigen::VectorXd& face_area) {
+    Eigen::VectorXd lumped = Eigen::VectorXd::Zero(mesh.num_vertices());
+    for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
+        const double third = face_area(f) / 3.0;
+        for (int k = 0; k < 3; ++k) lumped(mesh.F(f, k)) += third;
+    }
+    return lumped;
+}
+
 Eigen::Matrix<double, Eigen::Dynamic, 3> face_normals(const TriMesh& mesh) {
     Eigen::Matrix<double, Eigen::Dynamic, 3> normals(mesh.num_faces(), 3);
     for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {

@@ -10,6 +10,13 @@ namespace cald {
 
 /// Area of each face (#F).
 [[nodiscard]] Eigen::VectorXd face_areas(const TriMesh& mesh);
+/// Lumped (barycentric) area of each vertex (#V): the sum of a third of the area of each face
+/// it is a corner of; zero for a vertex used by no face. The areas sum to the surface area.
+[[nodiscard]] Eigen::VectorXd lumped_vertex_areas(const TriMesh& mesh);
+/// The same for given per-face values (#F), e.g. face areas scaled to another total: entry v is
+/// the sum of face_area(f) / 3 over the faces f that have v as a corner.
+[[nodiscard]] Eigen::VectorXd lumped_vertex_areas(const TriMesh& mesh,
+                                                  const Eigen::VectorXd& face_area);
 /// Unit normal of each face (#F by 3), zero for a face of zero area.
 [[nodiscard]] Eigen::Matrix<double, Eigen::Dynamic, 3> face_normals(const TriMesh& mesh);
 /// Area-weighted unit normal of each vertex (#V by 3), zero for a vertex used by no face.

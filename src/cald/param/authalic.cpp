@@ -36,18 +36,20 @@ Eigen::SparseMatrix<double> sobolev_metric(const TriMesh& mesh, const Eigen::Vec
                                            double shift) {
     const auto n = mesh.num_vertices();
     std::vector<Eigen::Triplet<double>> t;
-    t.reserve(static_cast<std::size_t>(mesh.num_faces() * 12));
+    t.reserve(static_cast<std::size_t>(mesh.num_faces() * 12 + n));
     const Eigen::Matrix<double, Eigen::Dynamic, 3> cot = corner_cotangents(mesh);
     for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
         for (int k = 0; k < 3; ++k) {
             const double w = std::max(0.5 * cot(f, k), 0.05);
             const int a = mesh.F(f, (k + 1) % 3), b = mesh.F(f, (k + 2) % 3);
-            t.emplace_back(a, a, w + shift * area(f) / 3.0);
+            t.emplace_back(a, a, w);
             t.emplace_back(b, b, w);
             t.emplace_back(a, b, -w);
             t.emplace_back(b, a, -w);
         }
     }
+    const Eigen::VectorXd mass = lumped_vertex_areas(mesh, area);
+    for (Eigen::Index v = 0; v < n; ++v) t.emplace_back(v, v, shift * mass(v));
     Eigen::SparseMatrix<double> L(n, n);
     L.setFromTriplets(t.begin(), t.end());
     return L;

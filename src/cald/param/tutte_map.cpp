@@ -206,11 +206,7 @@ Eigen::RowVector3d moebius(const Eigen::RowVector3d& x, const Eigen::RowVector3d
 /// and circles, not great-circle arcs, so each step is kept only if the map stays certified;
 /// otherwise it is halved. Returns the steps taken.
 int balance(const TriMesh& mesh, Vertices& points) {
-    const Eigen::VectorXd area = face_areas(mesh);
-    Eigen::VectorXd weight = Eigen::VectorXd::Zero(mesh.num_vertices());
-    for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
-        for (int k = 0; k < 3; ++k) weight(mesh.F(f, k)) += area(f);
-    }
+    Eigen::VectorXd weight = lumped_vertex_areas(mesh);
     weight /= weight.sum();
     int steps = 0;
     for (int round = 0; round < 50; ++round) {
