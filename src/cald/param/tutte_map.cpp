@@ -110,27 +110,13 @@ void project(const PlanarLayout& layout, double log_scale, Vertices& points) {
     }
 }
 
-/// sum_t (a_t + A_t) log^2(a_t / A_t): the area term weighted by object and sphere area alike,
-/// so that neither a squeezed region nor an inflated one (the star of the tree can take half
-/// the sphere cheaply in object-area weights) is favoured; infinite if a face folds.
-double balanced_area_energy(const AuthalicEnergy& energy, const Vertices& points) {
-    const Faces& faces = energy.faces();
-    const Eigen::VectorXd& object = energy.object_areas();
-    double e = 0.0;
-    for (Eigen::Index f = 0; f < faces.rows(); ++f) {
-        const Eigen::Vector3d a = points.row(faces(f, 0)).transpose();
-        const Eigen::Vector3d b = points.row(faces(f, 1)).transpose();
-        const Eigen::Vector3d c = points.row(faces(f, 2)).transpose();
-        if (!(spherical_orientation(a, b, c) > 0.0)) return std::numeric_limits<double>::infinity();
-        const double omega = spherical_triangle_area(a, b, c);
-        const double log_ratio = std::log(omega / object(f));
-        e += (omega + object(f)) * log_ratio * log_ratio;
-    }
-    return e;
-}
-
 /// The scale of project() that minimises the area term of the authalic energy, by a coarse
 /// scan and a pattern search, among the scales that fold fewest faces; `points` gets its map.
+/// `energy` has no shape term: sum_t (a_t + A_t) / 2 log^2(a_t / A_t) weights object and sphere
+/// area alike, so that neither a squeezed region nor an inflated one (the star of the tree can
+/// take half the sphere cheaply in object-area weights) is favoured. It is infinite for a fold,
+/// and also for a map without one that covers the sphere other than once, which is ranked
+/// behind every finite one.
 double best_scale(const PlanarLayout& layout, const AuthalicEnergy& energy, Vertices& points,
                   std::optional<double> near = std::nullopt) {
     Vertices trial;
@@ -138,7 +124,7 @@ double best_scale(const PlanarLayout& layout, const AuthalicEnergy& energy, Vert
     double best = 1.0;
     const auto consider = [&](double log_s) {
         project(layout, log_s, trial);
-        const double e = balanced_area_energy(energy, trial);
+        const double e = energy.value(trial);
         std::pair<std::size_t, double> key{0, e};
         if (!std::isfinite(e)) {
             // Folded: rank by the number of folded faces (then by scale, deterministically).
@@ -257,13 +243,12 @@ TutteMap tutte_sphere_map(const GenusZeroMesh& genus_zero, const TutteMapOptions
                                             {chosen, 0}};
     // The first certified tree start and the star start compete: the tree keeps protrusions
     // from crowding, but on a folded surface without long limbs (a cortex) the star start is
-    // better balanced. The one with the lower balanced area energy is kept.
+    // better balanced. The one with the lower area energy is kept.
     std::optional<TutteMap> tree_start;
     const auto finish = [&](TutteMap candidate) {
         candidate.moebius_steps = balance(mesh, candidate.points);
         if (!tree_start) return candidate;
-        return balanced_area_energy(area_energy, tree_start->points) <=
-                       balanced_area_energy(area_energy, candidate.points)
+        return area_energy.value(tree_start->points) <= area_energy.value(candidate.points)
                    ? *tree_start
                    : candidate;
     };
