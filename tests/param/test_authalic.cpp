@@ -18,6 +18,7 @@
 #include "cald/param/bijectivity.h"
 #include "cald/param/metrics.h"
 #include "cald/param/tutte_map.h"
+#include "support/hedgehog.h"
 #include "support/test_data.h"
 
 namespace cald {
@@ -118,6 +119,20 @@ TEST(TutteStartTest, APunctureThatIsNoVertexIsRefusedByName) {
         FAIL() << "no exception";
     } catch (const InvalidArgumentError& e) {
         EXPECT_NE(std::string(e.what()).find("puncture vertex 42"), std::string::npos) << e.what();
+    }
+}
+
+TEST(TutteStartTest, LongThinSpikesLeaveNoCertifiedStartAndItSaysSo) {
+    // Spikes seven girths long are drawn below double precision wherever the cut leaves them
+    // closed; no tree start, untangling or central projection comes out certified.
+    const GenusZeroMesh mesh(test::hedgehog());
+    try {
+        (void)tutte_sphere_map(mesh);
+        FAIL() << "no exception";
+    } catch (const NumericalError& e) {
+        EXPECT_NE(std::string(e.what()).find("tutte_sphere_map: the embedding lost"),
+                  std::string::npos)
+            << e.what();
     }
 }
 
