@@ -9,6 +9,7 @@
 
 #include "cald/core/shapes.h"
 #include "cald/io/mesh_io.h"
+#include "support/hedgehog.h"
 #include "support/run_cli.h"
 #include "support/test_data.h"
 
@@ -176,6 +177,21 @@ TEST(CliTest, MapRefusesAMeshThatFailsTheCheckBeforeAnyWork) {
         cald("map " + quote((dir / "t.off").string()) + " -o " + quote((dir / "s.off").string()));
     EXPECT_EQ(r.code, 3) << r.err;
     EXPECT_NE(r.err.find("genus 1"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "s.off"));
+}
+
+TEST(CliTest, MapOfAMeshWithNoCertifiedStartExitsFourAndSuggestsMethodCald) {
+    // Long thin spikes: the Tutte start loses them to rounding (test_authalic.cpp), and the
+    // message says what the user can do about it.
+    const test::TempDir dir;
+    write_mesh(dir / "h.off", test::hedgehog());
+    const Outcome r = cald("map -q " + quote((dir / "h.off").string()) + " -o " +
+                           quote((dir / "s.off").string()));
+    EXPECT_EQ(r.code, 4) << r.err;
+    EXPECT_NE(r.err.find("tutte_sphere_map: the embedding lost"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("`--method cald` maps it without the certificate of bijectivity"),
+              std::string::npos)
+        << r.err;
     EXPECT_FALSE(std::filesystem::exists(dir / "s.off"));
 }
 
