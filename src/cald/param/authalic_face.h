@@ -1,0 +1,68 @@
+#pragma once
+// One face's term of the authalic energy (authalic_energy.h), shared by the energy of the whole
+// map and by the placement of single vertices in the coarse-to-fine start (progressive_map.h).
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <limits>
+
+#include "cald/core/sphere.h"
+
+namespace cald::param_detail {
+
+/// (A + omega) / 2 log^2(omega / A) + mu A (Q / S - 2) for the spherical triangle (a, b, c),
+/// whose object triangle has area `area` (scaled to total 4 pi) and corner cotangents `cot` at
+/// (a, b, c). Returns +infinity, and leaves `omega` 0, if the triangle is not positively
+/// oriented. With WithGradient, gradient[0..2] get the derivatives in a, b and c (in R^3, not
+/// projected onto the sphere).
+template <bool WithGradient>
+inline double face_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                          const Eigen::Vector3d& c, double area, const double* cot, double mu,
+                          double& omega, Eigen::Vector3d* gradient) {
+    const Eigen::Vector3d ab = b - a, ac = c - a, bc = c - b;
+    const Eigen::Vector3d n = ab.cross(ac);  // chord normal, |n| = 2 S
+    const double det = a.dot(n);             // a . (b x c) without cancellation
+    if (!(det > 0.0)) {
+        omega = 0.0;
+        return std::numeric_limits<double>::infinity();
+    }
+    const double denom = 1.0 + a.dot(b) + b.dot(c) + c.dot(a);
+    omega = solid_angle(det, denom);
+    const double A = area;
+    const double log_ratio = std::log(omega / A);
+    const double norm_n = n.norm();
+    const double S = 0.5 * norm_n;
+    const double Q =
+        0.5 * (cot[0] * bc.squaredNorm() + cot[1] * ac.squaredNorm() + cot[2] * ab.squaredNorm());
+    const double mips = Q / S;
+    // The area term weighted by the mean of object and sphere area: weighted by object area
+    // alone, a region that the map inflates (little object, much sphere) costs almost nothing,
+    // and Ca (eq. 3, sphere-area weights) stays high while Ca_obj is 1.02.
+    const double weight = 0.5 * (A + omega);
+    const double energy = weight * log_ratio * log_ratio + A * mu * (mips - 2.0);
+    if constexpr (WithGradient) {
+        // d omega = 2 (denom d det - det d denom) / (det^2 + denom^2), with
+        // d det / d a = b x c and d denom / d a = b + c (and cyclically).
+        const double scale = 2.0 / (det * det + denom * denom);
+        const double d_omega = 0.5 * log_ratio * log_ratio + weight * 2.0 * log_ratio / omega;
+        const Eigen::Vector3d ga = scale * (denom * b.cross(c) - det * (b + c));
+        const Eigen::Vector3d gb = scale * (denom * c.cross(a) - det * (a + c));
+        const Eigen::Vector3d gc = scale * (denom * a.cross(b) - det * (a + b));
+        // d S / d p_i = 1/2 nhat x (opposite edge, counter-clockwise).
+        const Eigen::Vector3d nhat = n / norm_n;
+        const Eigen::Vector3d sa = 0.5 * nhat.cross(bc);
+        const Eigen::Vector3d sb = 0.5 * nhat.cross(-ac);
+        const Eigen::Vector3d sc = 0.5 * nhat.cross(ab);
+        // d Q / d a = cot_b (a - c) + cot_c (a - b), and cyclically.
+        const Eigen::Vector3d qa = -cot[1] * ac - cot[2] * ab;
+        const Eigen::Vector3d qb = cot[2] * ab - cot[0] * bc;
+        const Eigen::Vector3d qc = cot[0] * bc + cot[1] * ac;
+        const double d_mips = mu * A / S;
+        gradient[0] = d_omega * ga + d_mips * (qa - mips * sa);
+        gradient[1] = d_omega * gb + d_mips * (qb - mips * sb);
+        gradient[2] = d_omega * gc + d_mips * (qc - mips * sc);
+    }
+    return energy;
+}
+
+}  // namespace cald::param_detail
