@@ -35,7 +35,8 @@ cald_test(test_sh
 cald_test(test_param
     param/test_authalic.cpp
     param/test_cald.cpp
-    param/test_metrics.cpp)
+    param/test_metrics.cpp
+    param/test_progressive.cpp)
 
 cald_test(test_remesh
     remesh/test_geometry_image.cpp

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <iostream>
+#include <map>
 #include <optional>
 #include <string>
 
@@ -113,6 +114,14 @@ void add_map_command(CLI::App& app, Action& action) {
                     "larger keeps Cs lower, smaller keeps Ca lower")
         ->check(CLI::Range(0.0, 1e3))
         ->capture_default_str();
+    const std::map<std::string, AuthalicStart> starts{{"progressive", AuthalicStart::progressive},
+                                                      {"tutte", AuthalicStart::tutte}};
+    cmd->add_option("--start", au.start_method,
+                    "authalic: the certified start. progressive (default): coarse to fine, one "
+                    "vertex split at a time; tutte: a Tutte embedding cut along a tree, which "
+                    "rounding defeats on thin branching limbs")
+        ->transform(CLI::CheckedTransformer(starts, CLI::ignore_case))
+        ->default_str("progressive");
     cmd->add_option("--tolerance", au.tolerance,
                     "authalic: stop when the energy falls by less than this fraction over "
                     "--window iterations")
@@ -128,7 +137,7 @@ void add_map_command(CLI::App& app, Action& action) {
         "--no-local", [&c](std::int64_t) { c.local_smoothing = false; },
         "Ablation: no local smoothing (Algorithm 2)");
     cmd->add_flag("--init-only", c.init_only,
-                  "Stop after the initial map (cald: Algorithm 1; authalic: the Tutte start)");
+                  "Stop after the initial map (cald: Algorithm 1; authalic: its --start)");
     cmd->add_option("--local-steps", c.local_steps, "Local sweeps per iteration (paper: 10)")
         ->check(CLI::Range(0, 1000))
         ->capture_default_str();

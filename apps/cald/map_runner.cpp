@@ -87,8 +87,8 @@ void map_authalic(MapRequest& request, const GenusZeroMesh& mesh, MapRun& run,
     try {
         run.authalic = authalic_map(target, request.authalic);
     } catch (const NumericalError& e) {
-        // No certified start (sponge-like surfaces with hundreds of thin tunnels): say what
-        // the user can do rather than only what failed.
+        // No certified start (with --start tutte, or rounding beat the progressive start
+        // too): say what the user can do rather than only what failed.
         throw NumericalError(std::string(e.what()) +
                              ". `--method cald` maps it without the certificate of "
                              "bijectivity; smoothing or coarsening the surface may also help");
@@ -155,9 +155,15 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
                         {"total", seconds_total}};
         j["iterations"] = a.iterations;
         j["converged"] = a.converged;
-        j["initial_map"] = {{"chosen_name", "tutte_" + a.start_projection},
-                            {"puncture_vertex", a.puncture},
-                            {"cut_tree_branches", a.start_branches}};
+        if (a.start_projection == "progressive") {
+            j["initial_map"] = {{"chosen_name", "progressive"},
+                                {"levels", a.start_levels},
+                                {"level_iterations", a.start_level_iterations}};
+        } else {
+            j["initial_map"] = {{"chosen_name", "tutte_" + a.start_projection},
+                                {"puncture_vertex", a.puncture},
+                                {"cut_tree_branches", a.start_branches}};
+        }
         j["initial"] = to_json(a.initial_metrics);
         j["final"] = to_json(a.final_metrics);
         j["refined_vertices"] = run.object.num_vertices();
@@ -176,14 +182,16 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
         }
         j["history"] = history;
         const auto& o = request.authalic;
-        j["options"] = {{"shape_weight", o.shape_weight},
-                        {"max_iterations", o.max_iterations},
-                        {"tolerance", o.tolerance},
-                        {"window", o.window},
-                        {"memory", o.memory},
-                        {"max_step", o.max_step},
-                        {"preconditioner_shift", o.preconditioner_shift},
-                        {"max_edge", request.cald.max_edge}};
+        j["options"] = {
+            {"start", std::array{"progressive", "tutte"}[static_cast<std::size_t>(o.start_method)]},
+            {"shape_weight", o.shape_weight},
+            {"max_iterations", o.max_iterations},
+            {"tolerance", o.tolerance},
+            {"window", o.window},
+            {"memory", o.memory},
+            {"max_step", o.max_step},
+            {"preconditioner_shift", o.preconditioner_shift},
+            {"max_edge", request.cald.max_edge}};
         return j;
     }
     j["seconds"] = {{"read", run.seconds_read},

@@ -70,6 +70,7 @@ add_library(cald_param
     param/initial_map.cpp
     param/local_smoothing.cpp
     param/metrics.cpp
+    param/progressive_map.cpp
     param/tutte_map.cpp
     param/untangle.cpp)
 add_library(cald::param ALIAS cald_param)

@@ -181,11 +181,11 @@ TEST(CliTest, MapRefusesAMeshThatFailsTheCheckBeforeAnyWork) {
 }
 
 TEST(CliTest, MapOfAMeshWithNoCertifiedStartExitsFourAndSuggestsMethodCald) {
-    // Long thin spikes: the Tutte start loses them to rounding (test_authalic.cpp), and the
-    // message says what the user can do about it.
+    // Long thin spikes: the Tutte start loses them to rounding (test_authalic.cpp); held to
+    // that start, the map fails and the message says what the user can do about it.
     const test::TempDir dir;
     write_mesh(dir / "h.off", test::hedgehog());
-    const Outcome r = cald("map -q " + quote((dir / "h.off").string()) + " -o " +
+    const Outcome r = cald("map -q --start tutte " + quote((dir / "h.off").string()) + " -o " +
                            quote((dir / "s.off").string()));
     EXPECT_EQ(r.code, 4) << r.err;
     EXPECT_NE(r.err.find("tutte_sphere_map: the embedding lost"), std::string::npos) << r.err;
@@ -193,6 +193,26 @@ TEST(CliTest, MapOfAMeshWithNoCertifiedStartExitsFourAndSuggestsMethodCald) {
               std::string::npos)
         << r.err;
     EXPECT_FALSE(std::filesystem::exists(dir / "s.off"));
+}
+
+TEST(CliTest, MapWithTheProgressiveStartSaysSoInTheReport) {
+    const test::TempDir dir;
+    write_mesh(dir / "e.off", ellipsoid({3.0, 1.0, 0.7}, 3));
+    const Outcome r = cald(
+        "map -q --start progressive --max-iterations 20 " + quote((dir / "e.off").string()) +
+        " -o " + quote((dir / "s.off").string()) + " --report " + quote((dir / "r.json").string()));
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto j = nlohmann::json::parse(slurp(dir / "r.json"));
+    EXPECT_EQ(j.at("initial_map").at("chosen_name"), "progressive");
+    EXPECT_GT(j.at("initial_map").at("levels").get<int>(), 0);
+    EXPECT_EQ(j.at("options").at("start"), "progressive");
+    EXPECT_TRUE(j.at("bijectivity").at("certified").get<bool>());
+    // An unknown start is a usage error that lists the ones there are.
+    const Outcome bad = cald("map -q --start spiral " + quote((dir / "e.off").string()) + " -o " +
+                             quote((dir / "t.off").string()));
+    EXPECT_EQ(bad.code, 1);
+    EXPECT_NE(bad.err.find("progressive"), std::string::npos) << bad.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "t.off"));
 }
 
 TEST(CliTest, MapAblationsRun) {

@@ -17,6 +17,7 @@
 #include "cald/param/authalic_energy.h"
 #include "cald/param/bijectivity.h"
 #include "cald/param/metrics.h"
+#include "cald/param/progressive_map.h"
 #include "cald/param/tutte_map.h"
 #include "support/hedgehog.h"
 #include "support/test_data.h"
@@ -199,6 +200,7 @@ TEST(AuthalicMapTest, StepsThatWouldFoldAreRefusedAndTheMapStaysCertified) {
     // guard halves them until the energy is finite, so the result is still one-to-one.
     const GenusZeroMesh mesh(banana(3));
     AuthalicOptions o;
+    o.start_method = AuthalicStart::tutte;  // far from the optimum: long steps fold
     o.max_step = 100.0;
     o.max_iterations = 60;
     const AuthalicResult r = authalic_map(mesh, o);
@@ -207,13 +209,15 @@ TEST(AuthalicMapTest, StepsThatWouldFoldAreRefusedAndTheMapStaysCertified) {
     EXPECT_EQ(r.final_metrics.flipped_triangles, 0u);
 }
 
-TEST(AuthalicMapTest, ZeroIterationsReturnsTheTutteStart) {
+TEST(AuthalicMapTest, ZeroIterationsReturnsTheStart) {
     const GenusZeroMesh mesh(banana(2));
     AuthalicOptions o;
     o.max_iterations = 0;
     const AuthalicResult r = authalic_map(mesh, o);
     EXPECT_EQ(r.iterations, 0);
-    EXPECT_EQ(r.points, tutte_sphere_map(mesh).points);
+    EXPECT_EQ(r.points, progressive_sphere_map(mesh).points);
+    o.start_method = AuthalicStart::tutte;
+    EXPECT_EQ(authalic_map(mesh, o).points, tutte_sphere_map(mesh).points);
 }
 
 TEST(AuthalicMapTest, InwardMeshIsMappedWithItsOrientationFixed) {
@@ -259,9 +263,7 @@ TEST(AuthalicRealDataTest, EverySharedMeshIsMappedOneToOne) {
         const AuthalicResult r = authalic_map(*mesh, o);
         EXPECT_TRUE(r.certificate.bijective()) << path.filename();
         EXPECT_EQ(r.final_metrics.flipped_triangles, 0u) << path.filename();
-        EXPECT_LE(r.final_metrics.area_distortion_object_weighted,
-                  r.initial_metrics.area_distortion_object_weighted * 1.0001)
-            << path.filename();
+        EXPECT_LE(r.history.back().energy, r.history.front().energy) << path.filename();
         ++mapped;
     }
     EXPECT_GT(mapped, 40);

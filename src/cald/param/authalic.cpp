@@ -15,6 +15,7 @@
 #include "cald/core/errors.h"
 #include "cald/core/geometry.h"
 #include "cald/param/authalic_energy.h"
+#include "cald/param/progressive_map.h"
 
 namespace cald {
 namespace {
@@ -68,29 +69,77 @@ Vertices retract(const Vertices& points, const Vertices& direction, double alpha
     return moved;
 }
 
-}  // namespace
-
-AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& options) {
+void check_options(const AuthalicOptions& options, const std::string& function) {
     if (!(options.shape_weight >= 0.0) || options.max_iterations < 0 || options.memory < 0 ||
         !(options.tolerance >= 0.0) || options.window < 1 || !(options.max_step > 0.0) ||
         !(options.preconditioner_shift > 0.0)) {
         throw InvalidArgumentError(
-            "authalic_map: options out of range (shape_weight >= 0, max_iterations >= 0, "
+            function +
+            ": options out of range (shape_weight >= 0, max_iterations >= 0, "
             "memory >= 0, tolerance >= 0, window >= 1, max_step > 0, preconditioner_shift > 0)");
     }
+}
+
+void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
+             AuthalicResult& result);
+
+}  // namespace
+
+AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& options) {
+    check_options(options, "authalic_map");
     AuthalicResult result;
     const TriMesh& object = mesh.mesh();
-    auto t0 = Clock::now();
-    TutteMap start = tutte_sphere_map(mesh, options.start);
-    result.puncture = start.puncture;
-    result.start_projection = start.projection;
-    result.start_branches = start.branches;
-    result.start_untangled_faces = start.untangled_faces;
-    Vertices x = std::move(start.points);
+    const auto t0 = Clock::now();
+    Vertices x;
+    if (options.start_method == AuthalicStart::progressive) {
+        ProgressiveMapOptions o = options.progressive;
+        o.shape_weight = options.shape_weight;
+        ProgressiveMap start = progressive_sphere_map(mesh, o);
+        result.start_projection = "progressive";
+        result.start_levels = start.levels;
+        result.start_level_iterations = start.level_iterations;
+        x = std::move(start.points);
+    } else {
+        TutteMap start = tutte_sphere_map(mesh, options.start);
+        result.puncture = start.puncture;
+        result.start_projection = start.projection;
+        result.start_branches = start.branches;
+        result.start_untangled_faces = start.untangled_faces;
+        x = std::move(start.points);
+    }
     result.initial_metrics = distortion_metrics(object, x);
     result.seconds_start = seconds_since(t0);
+    descend(object, std::move(x), options, result);
+    return result;
+}
 
-    t0 = Clock::now();
+AuthalicResult authalic_descent(const TriMesh& object, Vertices start,
+                                const AuthalicOptions& options) {
+    check_options(options, "authalic_descent");
+    if (start.rows() != object.num_vertices()) {
+        throw InvalidArgumentError("authalic_descent: the start has " +
+                                   std::to_string(start.rows()) + " points for " +
+                                   std::to_string(object.num_vertices()) + " vertices");
+    }
+    const MapCertificate c = certify_spherical_map(object.F, start);
+    if (!c.bijective()) {
+        throw InvalidArgumentError("authalic_descent: the start is not a bijection (" +
+                                   std::to_string(c.folded_faces) + " folded faces, first face " +
+                                   std::to_string(c.first_folded) + ", degree " +
+                                   std::to_string(c.degree) + ")");
+    }
+    AuthalicResult result;
+    result.start_projection = "given";
+    result.initial_metrics = distortion_metrics(object, start);
+    descend(object, std::move(start), options, result);
+    return result;
+}
+
+namespace {
+
+void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
+             AuthalicResult& result) {
+    auto t0 = Clock::now();
     const AuthalicEnergy energy(object, options.shape_weight);
     const AuthalicEnergy area_only(object, 0.0);
     Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> metric;
@@ -204,7 +253,7 @@ AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& op
     }
     result.final_metrics = distortion_metrics(object, x);
     result.points = std::move(x);
-    return result;
 }
 
+}  // namespace
 }  // namespace cald

@@ -2,8 +2,9 @@
 // The authalic map: a spherical map that is a bijection at every step and close to
 // area-preserving, with angles kept by a conformal term. cald's default method.
 //
-// 1. Start: a Tutte embedding of the mesh minus one vertex star, carried to the sphere
-//    (tutte_map.h); it is certified one-to-one.
+// 1. Start: the coarse-to-fine map of progressive_map.h, one-to-one at every vertex split and
+//    optimised level by level; or (start_method) a Tutte embedding of the mesh cut along a tree,
+//    carried to the sphere (tutte_map.h). Either is certified one-to-one.
 // 2. Minimise the energy of authalic_energy.h over the points on the sphere by L-BFGS (Nocedal
 //    1980), preconditioned by the object's positive cotangent Laplacian plus its mass matrix, a
 //    Sobolev metric (Neuberger 1997; Kovalsky, Galun & Lipman 2016 use the same proxy). The
@@ -22,6 +23,7 @@
 #include "cald/core/genus_zero_mesh.h"
 #include "cald/param/bijectivity.h"
 #include "cald/param/metrics.h"
+#include "cald/param/progressive_map.h"
 #include "cald/param/tutte_map.h"
 
 namespace cald {
@@ -29,6 +31,17 @@ namespace cald {
 struct AuthalicProgress {
     int iteration = 0;
     double energy = 0.0;
+};
+
+/// Which certified start the descent begins from.
+enum class AuthalicStart {
+    /// Coarse to fine, one vertex split at a time (progressive_map.h): the default. It has no
+    /// embedding for rounding to crowd, and its start is close to area-preserving already, so
+    /// the descent needs fewer iterations.
+    progressive,
+    /// A Tutte embedding cut along a tree (tutte_map.h); NumericalError where rounding defeats
+    /// it (thin, branching limbs squeezed below double precision).
+    tutte,
 };
 
 struct AuthalicOptions {
@@ -46,7 +59,10 @@ struct AuthalicOptions {
     double max_step = 0.25;
     /// Weight of the mass matrix in the preconditioner L + delta M.
     double preconditioner_shift = 1.0;
+    AuthalicStart start_method = AuthalicStart::progressive;
     TutteMapOptions start;
+    /// Options of the progressive start (its shape_weight is this shape_weight).
+    ProgressiveMapOptions progressive;
     std::function<void(const AuthalicProgress&)> progress;
 };
 
@@ -57,11 +73,15 @@ struct AuthalicIteration {
 };
 
 struct AuthalicResult {
-    Vertices points;               ///< one unit vector per vertex
-    int puncture = -1;             ///< root of the cut tree of the start (tutte_map.h)
-    int start_branches = 0;        ///< branches of that tree
-    std::string start_projection;  ///< "stereographic" or "central"
+    Vertices points;         ///< one unit vector per vertex
+    int puncture = -1;       ///< root of the cut tree of the start (tutte_map.h)
+    int start_branches = 0;  ///< branches of that tree
+    /// "stereographic" or "central" (Tutte starts), "progressive", or "given"
+    /// (authalic_descent)
+    std::string start_projection;
     std::size_t start_untangled_faces = 0;
+    int start_levels = 0;               ///< levels the progressive start optimised as a whole
+    int start_level_iterations = 0;     ///< descent iterations spent on them
     DistortionMetrics initial_metrics;  ///< of the Tutte start
     DistortionMetrics final_metrics;
     MapCertificate certificate;  ///< of the result (always bijective)
@@ -78,5 +98,13 @@ struct AuthalicResult {
 /// \throw NumericalError if the start or the factorization fails
 [[nodiscard]] AuthalicResult authalic_map(const GenusZeroMesh& mesh,
                                           const AuthalicOptions& options = {});
+
+/// Step 2 alone, from a given start (options.start and options.start_method are not used). The
+/// object need not have passed check_mesh, but its faces need positive area.
+/// \throw InvalidArgumentError if an option is out of range, or the start is not a certified
+/// bijection (bijectivity.h) with one point per vertex
+/// \throw NumericalError if the factorization fails
+[[nodiscard]] AuthalicResult authalic_descent(const TriMesh& object, Vertices start,
+                                              const AuthalicOptions& options = {});
 
 }  // namespace cald
