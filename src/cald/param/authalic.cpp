@@ -142,7 +142,11 @@ void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
     auto t0 = Clock::now();
     const AuthalicEnergy energy(object, options.shape_weight);
     const AuthalicEnergy area_only(object, 0.0);
-    Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> metric;
+    // Simplicial rather than supernodal: the descent solves with the factor once or twice per
+    // iteration, hundreds of times, and the simplicial solve needs no BLAS. Measured with
+    // Debian's reference BLAS: solves 2-3x faster (16k to 1M vertices), the factorisation
+    // 1.4x slower at 1M and faster below 20k; whole maps 1.7x faster on the shared meshes.
+    Eigen::CholmodSimplicialLLT<Eigen::SparseMatrix<double>> metric;
     metric.compute(sobolev_metric(object, energy.object_areas(), options.preconditioner_shift));
     if (metric.info() != Eigen::Success) {
         throw NumericalError("authalic_map: the Sobolev metric of the " +

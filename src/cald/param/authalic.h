@@ -8,8 +8,8 @@
 // 2. Minimise the energy of authalic_energy.h over the points on the sphere by L-BFGS (Nocedal
 //    1980), preconditioned by the object's positive cotangent Laplacian plus its mass matrix, a
 //    Sobolev metric (Neuberger 1997; Kovalsky, Galun & Lipman 2016 use the same proxy). The
-//    Laplacian is factored once by CHOLMOD and each iteration costs one solve with three
-//    right-hand sides.
+//    Laplacian is factored once by CHOLMOD (simplicial) and each iteration costs two solves with
+//    three right-hand sides (the step, and the scale of the initial inverse Hessian).
 // 3. Every trial step is retracted to the sphere and accepted only if the energy is finite (no
 //    face folds and the faces cover the sphere once) and falls enough (Armijo); otherwise it is
 //    halved. So every iterate, and the result, carries the certificate of bijectivity.h, by
