@@ -108,16 +108,17 @@ class Refiner {
             if (splitter_.face_alive()[static_cast<std::size_t>(f)]) level_area_ += face_area(f);
         }
         double next_level = static_cast<double>(options_.first_level);
-        const Eigen::Index n = mesh_.num_vertices();
+        // A level within one growth step of the full mesh is left to the caller's descent of the
+        // full mesh, which would redo its work (at 1M vertices it was a third of the start).
+        const double last_level = static_cast<double>(mesh_.num_vertices()) / options_.level_growth;
         while (splitter_.remaining() > 0) {
             const HalfEdgeCollapse& c = splitter_.split();
             put_back(c);
-            const Eigen::Index alive = splitter_.alive_vertices();
-            if (alive < n && static_cast<double>(alive) >= next_level) {
+            const auto alive = static_cast<double>(splitter_.alive_vertices());
+            if (alive >= next_level && alive <= last_level) {
                 out.level_iterations += optimise_level();
                 ++out.levels;
-                while (next_level <= static_cast<double>(alive))
-                    next_level *= options_.level_growth;
+                while (next_level <= alive) next_level *= options_.level_growth;
             }
         }
         out.points = std::move(points_);
