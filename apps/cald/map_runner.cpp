@@ -158,7 +158,8 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
         if (a.start_projection == "progressive") {
             j["initial_map"] = {{"chosen_name", "progressive"},
                                 {"levels", a.start_levels},
-                                {"level_iterations", a.start_level_iterations}};
+                                {"level_iterations", a.start_level_iterations},
+                                {"rescues", a.start_rescues}};
         } else {
             j["initial_map"] = {{"chosen_name", "tutte_" + a.start_projection},
                                 {"puncture_vertex", a.puncture},

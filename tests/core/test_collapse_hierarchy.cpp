@@ -78,6 +78,23 @@ TEST(CollapseHierarchyTest, UndoingEverySplitGivesTheOriginalFaces) {
     EXPECT_EQ(s.alive_vertices(), mesh.mesh().num_vertices());
 }
 
+TEST(CollapseHierarchyTest, UnsplitRestoresTheStateBeforeTheSplit) {
+    const GenusZeroMesh mesh(ellipsoid({2.0, 1.0, 1.0}, 2));
+    const CollapseHierarchy h = build_collapse_hierarchy(mesh);
+    VertexSplitter s(h);
+    for (int i = 0; i < 40; ++i) s.split();
+    const Faces faces = s.faces();
+    const auto face_alive = s.face_alive();
+    const auto vertex_alive = s.vertex_alive();
+    const auto remaining = s.remaining();
+    s.split();
+    s.unsplit();
+    EXPECT_EQ(s.faces(), faces);
+    EXPECT_EQ(s.face_alive(), face_alive);
+    EXPECT_EQ(s.vertex_alive(), vertex_alive);
+    EXPECT_EQ(s.remaining(), remaining);
+}
+
 TEST(CollapseHierarchyTest, StopsAtTheTarget) {
     const GenusZeroMesh mesh(icosphere(2));
     const CollapseHierarchy h = build_collapse_hierarchy(mesh, {.target_vertices = 50});

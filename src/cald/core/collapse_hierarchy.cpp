@@ -289,4 +289,17 @@ const HalfEdgeCollapse& VertexSplitter::split() {
     return c;
 }
 
+void VertexSplitter::unsplit() {
+    assert(next_ < hierarchy_->collapses.size());
+    const HalfEdgeCollapse& c = hierarchy_->collapses[next_++];
+    for (const int f : c.removed_faces) face_alive_[static_cast<std::size_t>(f)] = 0;
+    for (int i = 0; i < c.corner_count; ++i) {
+        const int corner =
+            hierarchy_->changed_corners[static_cast<std::size_t>(c.first_corner + i)];
+        faces_(corner / 3, corner % 3) = c.kept;
+    }
+    vertex_alive_[static_cast<std::size_t>(c.removed)] = 0;
+    --alive_vertices_;
+}
+
 }  // namespace cald

@@ -65,6 +65,9 @@ class VertexSplitter {
     /// Undoes the next collapse and returns it.
     /// \pre remaining() > 0
     const HalfEdgeCollapse& split();
+    /// Makes the last split's collapse again: the state before that split.
+    /// \pre a split has been made
+    void unsplit();
 
     [[nodiscard]] const Faces& faces() const { return faces_; }
     [[nodiscard]] const std::vector<char>& face_alive() const { return face_alive_; }

@@ -82,6 +82,7 @@ struct AuthalicResult {
     std::size_t start_untangled_faces = 0;
     int start_levels = 0;               ///< levels the progressive start optimised as a whole
     int start_level_iterations = 0;     ///< descent iterations spent on them
+    int start_rescues = 0;              ///< of those levels, the ones a squeezed split called for
     DistortionMetrics initial_metrics;  ///< of the Tutte start
     DistortionMetrics final_metrics;
     MapCertificate certificate;  ///< of the result (always bijective)

@@ -36,7 +36,8 @@ double triangle_area(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const E
 /// One face of the vertex being placed, turned so that the vertex is its first corner.
 struct FanFace {
     int b = -1, c = -1;
-    double area = 0.0;            ///< object area, the level scaled to 4 pi
+    int slot = 0;       ///< the vertex's corner in the face as stored, (slot + 1) % 3 is b
+    double area = 0.0;  ///< object area, the level scaled to 4 pi
     std::array<double, 3> cot{};  ///< object cotangents at (v, b, c)
 };
 
@@ -74,12 +75,16 @@ class Fan {
     }
 
     /// Every face positively oriented, by the robust orientation test.
+    /// Every face positively oriented, by the test of the certificate (bijectivity.h) with the
+    /// corners in the order the face stores them: rotated, a nearly flat triangle can round
+    /// to the other sign.
     [[nodiscard]] bool positive(const Eigen::Vector3d& p) const {
         for (const FanFace& f : faces_) {
-            if (!(spherical_orientation(p, points_->row(f.b).transpose(),
-                                        points_->row(f.c).transpose()) > 0.0)) {
-                return false;
-            }
+            Eigen::Vector3d x[3];
+            x[f.slot] = p;
+            x[(f.slot + 1) % 3] = points_->row(f.b).transpose();
+            x[(f.slot + 2) % 3] = points_->row(f.c).transpose();
+            if (!(spherical_orientation(x[0], x[1], x[2]) > 0.0)) return false;
         }
         return true;
     }
@@ -113,7 +118,21 @@ class Refiner {
         const double last_level = static_cast<double>(mesh_.num_vertices()) / options_.level_growth;
         while (splitter_.remaining() > 0) {
             const HalfEdgeCollapse& c = splitter_.split();
-            put_back(c);
+            // Where earlier splits have squeezed the fan below rounding, go back to the level
+            // before this split (certified), let the descent open it, and try again.
+            for (int rescue = 0; !put_back(c); ++rescue) {
+                if (rescue == 3) {
+                    throw NumericalError(
+                        "progressive_sphere_map: vertex " + std::to_string(c.removed) +
+                        " cannot be put back beside vertex " + std::to_string(c.kept) +
+                        " without folding a face, even after optimising the level " +
+                        std::to_string(rescue) + " times (rounding)");
+                }
+                splitter_.unsplit();
+                out.level_iterations += optimise_level();
+                ++out.rescues;
+                splitter_.split();
+            }
             const auto alive = static_cast<double>(splitter_.alive_vertices());
             if (alive >= next_level && alive <= last_level) {
                 out.level_iterations += optimise_level();
@@ -213,8 +232,9 @@ class Refiner {
         return r.iterations;
     }
 
-    /// Puts the vertex of a split on the sphere so that all its faces stay positive.
-    void put_back(const HalfEdgeCollapse& c) {
+    /// Puts the vertex of a split on the sphere so that all its faces stay positive; false
+    /// (and nothing changed) if rounding leaves no such point.
+    bool put_back(const HalfEdgeCollapse& c) {
         const int v = c.removed, u = c.kept;
         const auto& F = splitter_.faces();
         std::vector<int>& ids = fan_ids_;
@@ -237,6 +257,7 @@ class Refiner {
             int k = 0;
             while (F(f, k) != v) ++k;
             FanFace ff;
+            ff.slot = k;
             ff.b = F(f, (k + 1) % 3);
             ff.c = F(f, (k + 2) % 3);
             const Eigen::Vector3d pv = object(v), pb = object(ff.b), pc = object(ff.c);
@@ -256,8 +277,8 @@ class Refiner {
             }
             fan.push_back(ff);
         }
-        level_area_ += area_after - area_before;
-        const double scale = 4.0 * std::numbers::pi / level_area_;
+        const double level_area = level_area_ + area_after - area_before;
+        const double scale = 4.0 * std::numbers::pi / level_area;
         // A face of zero object area (possible on the coarse levels only through rounding)
         // would make log(a / A) infinite; it gets a floor that leaves the others in charge.
         for (FanFace& ff : fan) ff.area = std::max(ff.area * scale, 1e-12 * fan_area);
@@ -292,9 +313,7 @@ class Refiner {
                 if (fan_.positive(p)) e = fan_.value(p, nullptr, fan_area);
             }
             if (!std::isfinite(e)) {
-                throw NumericalError("progressive_sphere_map: vertex " + std::to_string(v) +
-                                     " cannot be put back beside vertex " + std::to_string(u) +
-                                     " without folding a face (rounding)");
+                return false;
             }
         }
         // A few descent steps on the fan's energy; a step that folds a face is infinite, so it is
@@ -310,11 +329,15 @@ class Refiner {
             for (const FanFace& ff : fan) radius += (point(ff.b) - p).norm();
             double t = 0.5 * radius / static_cast<double>(fan.size()) / gn;
             bool moved = false;
-            for (int halving = 0; halving < 50; ++halving, t *= 0.5) {
+            // Plain decrease rather than Armijo's: next to a nearly flat face the barrier's
+            // gradient is so large (1e31 was seen) that the linear model asks for more decrease
+            // than the energy has, and only a step below the face's height, 60 halvings down,
+            // would pass.
+            for (int halving = 0; halving < 80; ++halving, t *= 0.5) {
                 const Eigen::Vector3d q = (p - t * g).normalized();
                 Eigen::Vector3d gq;
                 const double eq = fan_.value(q, &gq, fan_area);
-                if (eq <= e - 1e-4 * t * gn * gn && fan_.positive(q)) {
+                if (eq < e && fan_.positive(q)) {
                     p = q;
                     e = eq;
                     g = gq;
@@ -325,6 +348,8 @@ class Refiner {
             if (!moved) break;
         }
         points_.row(v) = p.transpose();
+        level_area_ = level_area;
+        return true;
     }
 
     const TriMesh& mesh_;

@@ -15,6 +15,9 @@
 //    the wedge of the two new faces, so a position that keeps the certificate always exists:
 //    it is found by halving the distance from u, then improved by a few descent steps of the
 //    authalic energy of v's faces (authalic_energy.h), each step refused if it would fold one.
+//    Where earlier splits have squeezed the fan so far that rounding leaves no such point, the
+//    split is undone, the level optimised as a whole (which opens squeezed regions), and the
+//    split tried again.
 // 4. Whenever the mesh has grown by `level_growth`, the whole level is optimised by the authalic
 //    descent (authalic.h), which keeps the certificate at every step.
 // So the map is a bijection at every split, and the result carries the certificate of
@@ -45,13 +48,16 @@ struct ProgressiveMap {
     Eigen::Index base_vertices = 0;  ///< vertices of the coarsest mesh (4: a tetrahedron)
     int forced_collapses = 0;        ///< collapses made without the geometric test
     int levels = 0;                  ///< levels optimised as a whole
-    int level_iterations = 0;        ///< descent iterations summed over those levels
+    /// Levels optimised because a vertex could not be put back without folding a face (its
+    /// fan squeezed below rounding by earlier splits); the split is then tried again.
+    int rescues = 0;
+    int level_iterations = 0;  ///< descent iterations summed over those levels
     double seconds_hierarchy = 0.0, seconds_refine = 0.0;
 };
 
 /// \throw InvalidArgumentError if an option is out of range
-/// \throw NumericalError if a vertex cannot be put back without folding a face (rounding), or a
-/// level's factorization fails
+/// \throw NumericalError if a vertex cannot be put back without folding a face even after three
+/// rescues (rounding), or a level's factorization fails
 [[nodiscard]] ProgressiveMap progressive_sphere_map(const GenusZeroMesh& mesh,
                                                     const ProgressiveMapOptions& options = {});
 
