@@ -183,16 +183,15 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
         }
         j["history"] = history;
         const auto& o = request.authalic;
-        j["options"] = {
-            {"start", std::array{"progressive", "tutte"}[static_cast<std::size_t>(o.start_method)]},
-            {"shape_weight", o.shape_weight},
-            {"max_iterations", o.max_iterations},
-            {"tolerance", o.tolerance},
-            {"window", o.window},
-            {"memory", o.memory},
-            {"max_step", o.max_step},
-            {"preconditioner_shift", o.preconditioner_shift},
-            {"max_edge", request.cald.max_edge}};
+        j["options"] = {{"start", to_string(o.start_method)},
+                        {"shape_weight", o.shape_weight},
+                        {"max_iterations", o.max_iterations},
+                        {"tolerance", o.tolerance},
+                        {"window", o.window},
+                        {"memory", o.memory},
+                        {"max_step", o.max_step},
+                        {"preconditioner_shift", o.preconditioner_shift},
+                        {"max_edge", request.cald.max_edge}};
         return j;
     }
     j["seconds"] = {{"read", run.seconds_read},

@@ -93,6 +93,7 @@ TEST(CollapseHierarchyTest, UnsplitRestoresTheStateBeforeTheSplit) {
     EXPECT_EQ(s.face_alive(), face_alive);
     EXPECT_EQ(s.vertex_alive(), vertex_alive);
     EXPECT_EQ(s.remaining(), remaining);
+    EXPECT_EQ(s.alive_vertices(), std::count(vertex_alive.begin(), vertex_alive.end(), char{1}));
 }
 
 TEST(CollapseHierarchyTest, StopsAtTheTarget) {

@@ -259,11 +259,15 @@ TEST(AuthalicRealDataTest, EverySharedMeshIsMappedOneToOne) {
             continue;  // the corrupted caudate: refused by the check, as it should be
         }
         AuthalicOptions o;
-        o.max_iterations = 60;
+        o.max_iterations = 30;
+        o.progressive.level_iterations = 20;  // the start's levels are most of the cost
         const AuthalicResult r = authalic_map(*mesh, o);
         EXPECT_TRUE(r.certificate.bijective()) << path.filename();
         EXPECT_EQ(r.final_metrics.flipped_triangles, 0u) << path.filename();
-        EXPECT_LE(r.history.back().energy, r.history.front().energy) << path.filename();
+        // Progress, not just no harm: at least one step was taken and lowered the energy (the
+        // line search refuses any step that does not).
+        EXPECT_GT(r.iterations, 0) << path.filename();
+        EXPECT_LT(r.history.back().energy, r.history.front().energy) << path.filename();
         ++mapped;
     }
     EXPECT_GT(mapped, 40);

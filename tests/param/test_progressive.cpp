@@ -102,7 +102,7 @@ TEST(AuthalicStartTest, TheProgressiveStartLowersTheEnergyItStartsFrom) {
     EXPECT_EQ(r.start_projection, "progressive");
     EXPECT_GT(r.start_levels, 0);
     EXPECT_TRUE(r.certificate.bijective());
-    EXPECT_LE(r.history.back().energy, r.history.front().energy);
+    EXPECT_LT(r.history.back().energy, r.history.front().energy);
     EXPECT_LT(r.final_metrics.area_distortion, 1.05);
 }
 

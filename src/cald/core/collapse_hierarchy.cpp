@@ -87,17 +87,27 @@ class Collapser {
     }
 
     void run(Eigen::Index target, CollapseHierarchy& out) {
-        for (int pass = 0; pass < 2 && alive_ > target; ++pass) {
+        // Pass 0 keeps the geometric test; later passes drop it, and run again as long as they
+        // collapse something: an edge refused by the link condition becomes collapsible when a
+        // collapse elsewhere opens its separating triangle, but is queued again only when one
+        // of its own ends changes.
+        bool progress = true;
+        for (int pass = 0; alive_ > target && (pass < 2 || progress); ++pass) {
             geometric_ = pass == 0;
             queue_ = {};
             for (Eigen::Index v = 0; v < V_.rows(); ++v) {
-                if (vertex_alive_[static_cast<std::size_t>(v)]) push_from(static_cast<int>(v));
+                if (!vertex_alive_[static_cast<std::size_t>(v)]) continue;
+                for (const int w : neighbours(static_cast<int>(v), ++stamp_, scratch_a_)) {
+                    push(static_cast<int>(v), w);
+                }
             }
+            progress = false;
             while (alive_ > target && !queue_.empty()) {
                 const Candidate c = queue_.top();
                 queue_.pop();
                 if (!current(c) || !collapsible(c.from, c.to)) continue;
                 collapse(c.from, c.to, out);
+                progress = true;
                 if (!geometric_) ++out.forced_collapses;
             }
         }

@@ -58,7 +58,9 @@ struct CollapseOptions {
 /// array as the coarse-to-fine refinement sees it.
 class VertexSplitter {
   public:
+    /// \pre hierarchy outlives the splitter (it is referred to, not copied)
     explicit VertexSplitter(const CollapseHierarchy& hierarchy);
+    VertexSplitter(CollapseHierarchy&&) = delete;
 
     /// Splits left to undo.
     [[nodiscard]] std::size_t remaining() const { return next_; }

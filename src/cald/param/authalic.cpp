@@ -81,7 +81,7 @@ void check_options(const AuthalicOptions& options, const std::string& function) 
 }
 
 void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
-             AuthalicResult& result);
+             AuthalicResult& result, const std::string& function);
 
 }  // namespace
 
@@ -110,7 +110,7 @@ AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& op
     }
     result.initial_metrics = distortion_metrics(object, x);
     result.seconds_start = seconds_since(t0);
-    descend(object, std::move(x), options, result);
+    descend(object, std::move(x), options, result, "authalic_map");
     return result;
 }
 
@@ -132,14 +132,14 @@ AuthalicResult authalic_descent(const TriMesh& object, Vertices start,
     AuthalicResult result;
     result.start_projection = "given";
     result.initial_metrics = distortion_metrics(object, start);
-    descend(object, std::move(start), options, result);
+    descend(object, std::move(start), options, result, "authalic_descent");
     return result;
 }
 
 namespace {
 
 void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
-             AuthalicResult& result) {
+             AuthalicResult& result, const std::string& function) {
     auto t0 = Clock::now();
     const AuthalicEnergy energy(object, options.shape_weight);
     const AuthalicEnergy area_only(object, 0.0);
@@ -150,7 +150,7 @@ void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
     Eigen::CholmodSimplicialLLT<Eigen::SparseMatrix<double>> metric;
     metric.compute(sobolev_metric(object, energy.object_areas(), options.preconditioner_shift));
     if (metric.info() != Eigen::Success) {
-        throw NumericalError("authalic_map: the Sobolev metric of the " +
+        throw NumericalError(function + ": the Sobolev metric of the " +
                              std::to_string(object.num_vertices()) +
                              "-vertex mesh could not be factored");
     }
@@ -253,7 +253,7 @@ void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
     if (!result.certificate.bijective()) {
         // Every accepted step had a finite energy, which implies the certificate; this would
         // be a bug, not a property of the input.
-        throw NumericalError("authalic_map: internal error: the map lost bijectivity (" +
+        throw NumericalError(function + ": internal error: the map lost bijectivity (" +
                              std::to_string(result.certificate.folded_faces) + " folded faces)");
     }
     result.final_metrics = distortion_metrics(object, x);
@@ -261,4 +261,18 @@ void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
 }
 
 }  // namespace
+}  // namespace cald
+
+namespace cald {
+
+const char* to_string(AuthalicStart start) {
+    switch (start) {
+        case AuthalicStart::progressive:
+            return "progressive";
+        case AuthalicStart::tutte:
+            return "tutte";
+    }
+    return "unknown";
+}
+
 }  // namespace cald

@@ -44,6 +44,9 @@ enum class AuthalicStart {
     tutte,
 };
 
+/// "progressive" or "tutte", as `cald map --start` spells them.
+[[nodiscard]] const char* to_string(AuthalicStart start);
+
 struct AuthalicOptions {
     /// mu: weight of the conformal term against the area term. Larger keeps angles (and the
     /// length distortion Cs) better at the cost of area distortion Ca.
@@ -80,10 +83,10 @@ struct AuthalicResult {
     /// (authalic_descent)
     std::string start_projection;
     std::size_t start_untangled_faces = 0;
-    int start_levels = 0;               ///< levels the progressive start optimised as a whole
-    int start_level_iterations = 0;     ///< descent iterations spent on them
-    int start_rescues = 0;              ///< of those levels, the ones a squeezed split called for
-    DistortionMetrics initial_metrics;  ///< of the Tutte start
+    int start_levels = 0;            ///< levels the progressive start optimised as a whole
+    int start_level_iterations = 0;  ///< descent iterations spent on them
+    int start_rescues = 0;           ///< extra level optimisations that squeezed splits called for
+    DistortionMetrics initial_metrics;  ///< of the start
     DistortionMetrics final_metrics;
     MapCertificate certificate;  ///< of the result (always bijective)
     std::vector<AuthalicIteration> history;

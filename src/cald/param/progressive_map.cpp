@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "cald/core/check.h"
 #include "cald/core/collapse_hierarchy.h"
 #include "cald/core/errors.h"
 #include "cald/core/sphere.h"
@@ -74,7 +75,6 @@ class Fan {
         return e;
     }
 
-    /// Every face positively oriented, by the robust orientation test.
     /// Every face positively oriented, by the test of the certificate (bijectivity.h) with the
     /// corners in the order the face stores them: rotated, a nearly flat triangle can round
     /// to the other sign.
@@ -105,6 +105,8 @@ class Refiner {
           splitter_(hierarchy),
           points_(Vertices::Zero(mesh.mesh().num_vertices(), 3)),
           fan_(points_, options.shape_weight) {}
+    Refiner(const Refiner&) = delete;  // fan_ points into points_
+    Refiner& operator=(const Refiner&) = delete;
 
     ProgressiveMap run(ProgressiveMap out) {
         place_base(out);
@@ -178,12 +180,25 @@ class Refiner {
             }
             return;
         }
-        // The collapses stopped above a tetrahedron (none left that keeps the faces' area): map
-        // the base by the Tutte start, which a mesh this coarse does not defeat.
+        // The collapses stopped above a tetrahedron (every collapse left would give a face of
+        // zero area): map the base by the Tutte start, which a mesh this coarse does not
+        // defeat. Its check may reverse the faces (a negative volume after forced collapses),
+        // which mirrors the map; the certificate on the splitter's faces says so.
         TriMesh coarse = level_mesh();
-        const TutteMap start = tutte_sphere_map(GenusZeroMesh(std::move(coarse)));
+        const Faces faces = coarse.F;
+        Vertices points;
+        try {
+            CheckOptions check;
+            check.degenerate_tolerance = 0.0;
+            points = tutte_sphere_map(GenusZeroMesh(std::move(coarse), check)).points;
+        } catch (const std::exception& e) {
+            throw NumericalError(
+                "progressive_sphere_map: the " + std::to_string(base.size()) +
+                "-vertex base the collapses stopped at could not be mapped: " + e.what());
+        }
+        if (certify_spherical_map(faces, points).degree == -1) points.col(0) *= -1.0;
         for (std::size_t i = 0; i < base.size(); ++i) {
-            points_.row(base[i]) = start.points.row(static_cast<Eigen::Index>(i));
+            points_.row(base[i]) = points.row(static_cast<Eigen::Index>(i));
         }
     }
 
@@ -354,7 +369,7 @@ class Refiner {
 
     const TriMesh& mesh_;
     const CollapseHierarchy& hierarchy_;
-    const ProgressiveMapOptions& options_;
+    const ProgressiveMapOptions options_;
     VertexSplitter splitter_;
     Vertices points_;
     Fan fan_;
@@ -366,12 +381,23 @@ class Refiner {
 
 ProgressiveMap progressive_sphere_map(const GenusZeroMesh& mesh,
                                       const ProgressiveMapOptions& options) {
-    if (!(options.shape_weight >= 0.0) || options.first_level < 4 ||
-        !(options.level_growth > 1.0) || options.level_iterations < 0 ||
-        options.placement_steps < 0) {
-        throw InvalidArgumentError(
-            "progressive_sphere_map: options out of range (shape_weight >= 0, first_level >= 4, "
-            "level_growth > 1, level_iterations >= 0, placement_steps >= 0)");
+    const auto refuse = [](const std::string& what) {
+        throw InvalidArgumentError("progressive_sphere_map: " + what);
+    };
+    if (!(options.shape_weight >= 0.0)) {
+        refuse("shape_weight must be >= 0, not " + std::to_string(options.shape_weight));
+    }
+    if (options.first_level < 4) {
+        refuse("first_level must be >= 4, not " + std::to_string(options.first_level));
+    }
+    // Below 1.1 the levels come at almost every split: a descent per vertex.
+    if (!(options.level_growth >= 1.1)) {
+        refuse("level_growth must be >= 1.1, not " + std::to_string(options.level_growth));
+    }
+    if (options.level_iterations < 0 || options.placement_steps < 0) {
+        refuse("level_iterations and placement_steps must be >= 0, not " +
+               std::to_string(options.level_iterations) + " and " +
+               std::to_string(options.placement_steps));
     }
     ProgressiveMap out;
     auto t0 = Clock::now();

@@ -12,14 +12,16 @@
 // 3. Each vertex split puts a vertex v back beside u, the vertex it was merged into. Before the
 //    split, u's faces were positively oriented; v's new faces are those faces with v in u's
 //    place, plus the two on edge uv. Each of them is positive for v close enough to u inside
-//    the wedge of the two new faces, so a position that keeps the certificate always exists:
-//    it is found by halving the distance from u, then improved by a few descent steps of the
-//    authalic energy of v's faces (authalic_energy.h), each step refused if it would fold one.
-//    Where earlier splits have squeezed the fan so far that rounding leaves no such point, the
-//    split is undone, the level optimised as a whole (which opens squeezed regions), and the
-//    split tried again.
+//    the wedge of the two new faces, so in exact arithmetic a position that keeps the
+//    certificate always exists. v goes to the centroid of its ring if that keeps every face
+//    positive, else to a point in the wedge found by halving the distance from u; then a few
+//    descent steps of the authalic energy of v's faces (authalic_energy.h) centre it, each
+//    step refused if it would fold one. Where earlier splits have squeezed the fan so far
+//    that rounding leaves no such point, the split is undone, the level optimised as a whole
+//    (which opens squeezed regions), and the split tried again, up to three times.
 // 4. Whenever the mesh has grown by `level_growth`, the whole level is optimised by the authalic
-//    descent (authalic.h), which keeps the certificate at every step.
+//    descent (authalic.h), which keeps the certificate at every step; the level within one
+//    growth step of the full mesh is left to the caller's descent of the full mesh.
 // So the map is a bijection at every split, and the result carries the certificate of
 // bijectivity.h without any embedding whose rounding could crowd a limb below double precision.
 
@@ -32,7 +34,8 @@ namespace cald {
 
 struct ProgressiveMapOptions {
     double shape_weight = 0.01;  ///< mu of the energy (authalic_energy.h)
-    /// The first level optimised as a whole, in vertices; then every `level_growth` times more.
+    /// The first level optimised as a whole, in vertices; then every `level_growth` (>= 1.1)
+    /// times more, up to the full mesh's vertices / level_growth.
     Eigen::Index first_level = 200;
     double level_growth = 2.0;
     /// Descent iterations at each level below the full mesh (the full mesh is left to the

@@ -1,5 +1,6 @@
 #pragma once
-// A spherical map that is one-to-one by construction: the start of the authalic method.
+// A spherical map that is one-to-one by construction: a start of the authalic method
+// (`--start tutte`; the default is progressive_map.h).
 //
 // Based on: Tutte 1963 and Floater 2003 ("One-to-one piecewise linear mappings over
 // triangulations"): a disk whose boundary is held on a convex polygon, each interior vertex a
