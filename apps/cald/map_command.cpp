@@ -114,8 +114,9 @@ void add_map_command(CLI::App& app, Action& action) {
                     "larger keeps Cs lower, smaller keeps Ca lower")
         ->check(CLI::Range(0.0, 1e3))
         ->capture_default_str();
-    const std::map<std::string, AuthalicStart> starts{{"progressive", AuthalicStart::progressive},
-                                                      {"tutte", AuthalicStart::tutte}};
+    const std::map<std::string, AuthalicStart> starts{
+        {to_string(AuthalicStart::progressive), AuthalicStart::progressive},
+        {to_string(AuthalicStart::tutte), AuthalicStart::tutte}};
     cmd->add_option("--start", au.start_method,
                     "authalic: the certified start. progressive (default): coarse to fine, one "
                     "vertex split at a time; tutte: a Tutte embedding cut along a tree, which "
