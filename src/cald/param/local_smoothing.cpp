@@ -30,27 +30,48 @@ LocalSmoother::LocalSmoother(const GenusZeroMesh& mesh) : mesh_(mesh) {
     }
 }
 
-LocalSmoother::Candidate LocalSmoother::evaluate(const Vertices& sphere, int v,
-                                                 const Eigen::Vector3d& position) const {
+void LocalSmoother::gather(const Vertices& sphere, int v, Scratch& scratch) const {
+    const TriMesh& m = mesh_.mesh();
+    const auto faces = mesh_.one_rings().faces[static_cast<std::size_t>(v)];
+    scratch.corners.resize(3 * faces.size());
+    scratch.slot.resize(faces.size());
+    scratch.area.resize(faces.size());
+    for (std::size_t i = 0; i < faces.size(); ++i) {
+        for (int k = 0; k < 3; ++k) {
+            const int u = m.F(faces[i], k);
+            if (u == v) scratch.slot[i] = k;
+            scratch.corners[3 * i + static_cast<std::size_t>(k)] = sphere.row(u).transpose();
+        }
+    }
+}
+
+LocalSmoother::Candidate LocalSmoother::evaluate(int v, const Eigen::Vector3d& position,
+                                                 double bound, Scratch& scratch) const {
     // The stretch of triangle f needs only the Gram matrix of its sphere edges:
     // with J = T S^-1 (T, S the 2-D frames of target and source), J^T J = S^-T (E^T E) S^-1,
     // E the 3x2 matrix of target edges, so no target frame (no normalisation) is built, and the
     // largest of G^2 and 1/g^2 is compared squared, with one square root per one-ring.
-    const TriMesh& m = mesh_.mesh();
-    Candidate c{0, 0.0};
+    //
+    // Folds are counted first: a folded candidate's worst stretch is infinite whatever its other
+    // triangles do, so its stretch is not computed. The stretch loop stops once the running
+    // maximum reaches `bound` (the caller's best so far, squared): the candidate cannot win.
+    const auto faces = mesh_.one_rings().faces[static_cast<std::size_t>(v)];
+    const std::size_t n = faces.size();
+    Candidate c{0, 0.0, 0.0};
+    for (std::size_t i = 0; i < n; ++i) {
+        Eigen::Vector3d* q = &scratch.corners[3 * i];
+        q[scratch.slot[i]] = position;
+        scratch.area[i] = spherical_triangle_area(q[0], q[1], q[2]);
+        if (!(scratch.area[i] > 0.0)) ++c.folded;
+    }
+    if (c.folded > 0) {
+        c.worst_squared = c.worst_stretch = std::numeric_limits<double>::infinity();
+        return c;
+    }
     double worst_squared = 0.0;
-    for (const int f : mesh_.one_rings().faces[static_cast<std::size_t>(v)]) {
-        Eigen::Vector3d q[3];
-        for (int k = 0; k < 3; ++k) {
-            const int u = m.F(f, k);
-            q[k] = u == v ? position : Eigen::Vector3d(sphere.row(u).transpose());
-        }
-        const double spherical = spherical_triangle_area(q[0], q[1], q[2]);
-        if (!(spherical > 0.0)) {
-            ++c.folded;
-            worst_squared = std::numeric_limits<double>::infinity();
-            continue;
-        }
+    for (std::size_t i = 0; i < n && worst_squared < bound; ++i) {
+        const Eigen::Vector3d* q = &scratch.corners[3 * i];
+        const double spherical = scratch.area[i];
         const Eigen::Vector3d e1 = q[1] - q[0], e2 = q[2] - q[0];
         const double g11 = e1.squaredNorm(), g12 = e1.dot(e2), g22 = e2.squaredNorm();
         const double gram_det = g11 * g22 - g12 * g12;  // (2 chord area)^2
@@ -60,7 +81,7 @@ LocalSmoother::Candidate LocalSmoother::evaluate(const Vertices& sphere, int v,
         }
         // Rescale the chord triangle to the spherical triangle's area.
         const double scale = spherical / (0.5 * std::sqrt(gram_det));
-        const Eigen::Matrix2d& s = inverse_frame_[static_cast<std::size_t>(f)];
+        const Eigen::Matrix2d& s = inverse_frame_[static_cast<std::size_t>(faces[i])];
         Eigen::Matrix2d gram;
         gram << g11, g12, g12, g22;
         const Eigen::Matrix2d mtm = s.transpose() * gram * s * scale;
@@ -72,11 +93,13 @@ LocalSmoother::Candidate LocalSmoother::evaluate(const Vertices& sphere, int v,
             std::max({worst_squared, big,
                       small > 0.0 ? 1.0 / small : std::numeric_limits<double>::infinity()});
     }
+    c.worst_squared = worst_squared;
     c.worst_stretch = std::sqrt(worst_squared);
     return c;
 }
 
-bool LocalSmoother::relocate(Vertices& sphere, int v, LocalSmoothingStats& stats) const {
+bool LocalSmoother::relocate(Vertices& sphere, int v, LocalSmoothingStats& stats,
+                             Scratch& scratch) const {
     const auto ring = mesh_.one_rings().neighbors[static_cast<std::size_t>(v)];
     const auto faces = mesh_.one_rings().faces[static_cast<std::size_t>(v)];
     const std::size_t n = ring.size();
@@ -93,7 +116,8 @@ bool LocalSmoother::relocate(Vertices& sphere, int v, LocalSmoothingStats& stats
     Eigen::Matrix2d normal = Eigen::Matrix2d::Zero();
     Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
     double polygon_area = 0.0;
-    std::vector<Eigen::Vector2d> q(n);
+    std::vector<Eigen::Vector2d>& q = scratch.projected;
+    q.resize(n);
     for (std::size_t k = 0; k < n; ++k) {
         const Eigen::Vector3d u = sphere.row(ring[k]).transpose();
         q[k] = Eigen::Vector2d(u.dot(e1), u.dot(e2));
@@ -118,21 +142,25 @@ bool LocalSmoother::relocate(Vertices& sphere, int v, LocalSmoothingStats& stats
     const Eigen::Vector2d centre = normal.inverse() * rhs;
     const Eigen::Vector3d target = p + centre.x() * e1 + centre.y() * e2;
 
-    // Algorithm 2, lines 13-18, with the fold guard.
-    const Candidate current = evaluate(sphere, v, p);
+    // Algorithm 2, lines 13-18, with the fold guard. A candidate needs its stretch only while
+    // the best so far is unfolded (a candidate with fewer folds wins whatever its stretch).
+    constexpr double unbounded = std::numeric_limits<double>::infinity();
+    gather(sphere, v, scratch);
+    const Candidate current = evaluate(v, p, unbounded, scratch);
     Candidate best = current;
     Eigen::Vector3d best_position = p;
     bool refused = false;
     for (const double w : {0.0, 1.0 / 3.0, 2.0 / 3.0}) {
         const Eigen::Vector3d u = (w * p + (1.0 - w) * target).normalized();
         if (!u.allFinite()) continue;
-        const Candidate c = evaluate(sphere, v, u);
-        const bool better_stretch = c.worst_stretch < best.worst_stretch;
+        const Candidate c =
+            evaluate(v, u, best.folded == 0 ? best.worst_squared : unbounded, scratch);
         if (c.folded > current.folded) {
-            refused |= better_stretch || c.folded < best.folded;
+            refused = true;
             continue;
         }
-        if (c.folded < best.folded || (c.folded == best.folded && better_stretch)) {
+        if (c.folded < best.folded ||
+            (c.folded == best.folded && c.worst_stretch < best.worst_stretch)) {
             best = c;
             best_position = u;
         }
@@ -144,7 +172,7 @@ bool LocalSmoother::relocate(Vertices& sphere, int v, LocalSmoothingStats& stats
         for (const int u : ring) centroid += sphere.row(u).transpose();
         if (centroid.norm() > 0.0) {
             centroid.normalize();
-            const Candidate c = evaluate(sphere, v, centroid);
+            const Candidate c = evaluate(v, centroid, unbounded, scratch);
             if (c.folded < best.folded ||
                 (c.folded == best.folded && c.worst_stretch < best.worst_stretch)) {
                 best = c;
@@ -160,15 +188,17 @@ bool LocalSmoother::relocate(Vertices& sphere, int v, LocalSmoothingStats& stats
 
 LocalSmoothingStats LocalSmoother::sweep(Vertices& sphere) const {
     LocalSmoothingStats stats;
+    Scratch scratch;
     for (Eigen::Index v = 0; v < sphere.rows(); ++v) {
-        stats.moved += relocate(sphere, static_cast<int>(v), stats);
+        stats.moved += relocate(sphere, static_cast<int>(v), stats, scratch);
     }
     return stats;
 }
 
 LocalSmoothingStats LocalSmoother::sweep(Vertices& sphere, const std::vector<int>& vertices) const {
     LocalSmoothingStats stats;
-    for (const int v : vertices) stats.moved += relocate(sphere, v, stats);
+    Scratch scratch;
+    for (const int v : vertices) stats.moved += relocate(sphere, v, stats, scratch);
     return stats;
 }
 

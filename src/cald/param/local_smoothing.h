@@ -17,6 +17,7 @@
 //     centroid of its ring (the classic untangling move).
 
 #include <cstddef>
+#include <vector>
 
 #include "cald/core/genus_zero_mesh.h"
 #include "cald/core/trimesh.h"
@@ -24,8 +25,10 @@
 namespace cald {
 
 struct LocalSmoothingStats {
-    std::size_t moved = 0;             ///< vertices that moved
-    std::size_t guard_rejections = 0;  ///< better-Cws candidates refused because they fold
+    std::size_t moved = 0;  ///< vertices that moved
+    /// Vertex visits at which the guard refused at least one candidate because it folds more of
+    /// the one-ring's triangles than the current position does.
+    std::size_t guard_rejections = 0;
 };
 
 /// Precomputed object-side data of the local step (scaled object areas and triangle frames).
@@ -42,9 +45,22 @@ class LocalSmoother {
     struct Candidate {
         int folded;
         double worst_stretch;
+        double worst_squared;
     };
-    bool relocate(Vertices& sphere, int v, LocalSmoothingStats& stats) const;
-    Candidate evaluate(const Vertices& sphere, int v, const Eigen::Vector3d& position) const;
+    /// Per-sweep buffers, so that the per-vertex kernel does not allocate.
+    struct Scratch {
+        std::vector<Eigen::Vector3d> corners;  ///< 3 per incident face, in face order
+        std::vector<int> slot;                 ///< which corner of the face is the vertex
+        std::vector<double> area;              ///< spherical area per incident face
+        std::vector<Eigen::Vector2d> projected;
+    };
+    bool relocate(Vertices& sphere, int v, LocalSmoothingStats& stats, Scratch& scratch) const;
+    /// Loads the corners of v's incident faces into `scratch`.
+    void gather(const Vertices& sphere, int v, Scratch& scratch) const;
+    /// Folds and worst stretch of v's faces with v at `position`; the stretch loop stops early
+    /// once its running maximum (squared) reaches `bound`.
+    Candidate evaluate(int v, const Eigen::Vector3d& position, double bound,
+                       Scratch& scratch) const;
 
     const GenusZeroMesh& mesh_;
     Eigen::VectorXd object_area_;  ///< scaled to total 4 pi
