@@ -11,6 +11,7 @@
 #include "cald/param/cald.h"
 #include "cald/param/harmonic.h"
 #include "cald/param/initial_map.h"
+#include "cald/param/local_smoothing.h"
 #include "support/test_data.h"
 
 namespace cald {
@@ -84,6 +85,20 @@ TEST(CaldTest, CoarseMeshIsRefinedAndItsOwnTrianglesStayUnfolded) {
     EXPECT_EQ(r.refined_object.V.topRows(4), mesh.mesh().V);
     expect_valid_sphere_map(mesh, r.points);
     EXPECT_EQ(r.final_input_metrics.flipped_triangles, 0u);
+}
+
+TEST(LocalSmoothingTest, VertexOnTheFarSideOfItsRingIsMovedBackAcrossIt) {
+    // The tetrahedron with vertex 0 put inside the opposite triangle: its three triangles fold
+    // and the map covers the sphere zero times. Neither the area-ideal centre nor the ring's
+    // centroid (the same point) helps; a point of the ring's kernel does.
+    const GenusZeroMesh mesh(tetrahedron());
+    Vertices points = mesh.mesh().V.rowwise().normalized();
+    points.row(0) = (points.row(1) + points.row(2) + points.row(3)).normalized();
+    ASSERT_GT((spherical_face_areas(points, mesh.mesh().F).array() <= 0.0).count(), 0);
+    const LocalSmoother local(mesh);
+    const LocalSmoothingStats stats = local.sweep(points, {0});
+    EXPECT_EQ(stats.kernel_moves, 1u);
+    expect_valid_sphere_map(mesh, points);
 }
 
 TEST(HarmonicTest, SystemWithoutAFixedVertexIsANumericalError) {

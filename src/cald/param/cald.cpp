@@ -46,14 +46,19 @@ std::vector<int> folded_vertices(const TriMesh& mesh, const Vertices& sphere) {
 
 /// Local sweeps over the vertices of folded triangles until none is left, at most `passes`
 /// times (the guarded local moves never add a fold, so this only removes them).
-void sweep_folds(const LocalSmoother& local, const TriMesh& mesh, Vertices& points, int passes,
-                 const std::function<void(int)>& after_pass = {}) {
+LocalSmoothingStats sweep_folds(const LocalSmoother& local, const TriMesh& mesh, Vertices& points,
+                                int passes, const std::function<void(int)>& after_pass = {}) {
+    LocalSmoothingStats total;
     for (int pass = 0; pass < passes; ++pass) {
         const std::vector<int> around = folded_vertices(mesh, points);
         if (around.empty()) break;
-        local.sweep(points, around);
+        const LocalSmoothingStats stats = local.sweep(points, around);
+        total.moved += stats.moved;
+        total.guard_rejections += stats.guard_rejections;
+        total.kernel_moves += stats.kernel_moves;
         if (after_pass) after_pass(pass + 1);
     }
+    return total;
 }
 
 CaldResult map_mesh(const GenusZeroMesh& mesh, const CaldOptions& options);
@@ -82,8 +87,10 @@ CaldResult cald_map(const GenusZeroMesh& input, const CaldOptions& options) {
     result.points = result.refined_points.topRows(input.mesh().num_vertices());
     // The input's own triangles on the sphere: untangle any that the restriction folds.
     const LocalSmoother local(input);
-    if (!options.init_only)
-        sweep_folds(local, input.mesh(), result.points, options.untangle_passes);
+    if (!options.init_only) {
+        result.kernel_moves +=
+            sweep_folds(local, input.mesh(), result.points, options.untangle_passes).kernel_moves;
+    }
     result.final_input_metrics = distortion_metrics(input.mesh(), result.points);
     return result;
 }
@@ -122,7 +129,10 @@ CaldResult map_mesh(const GenusZeroMesh& mesh, const CaldOptions& options) {
     const GlobalSmoother global(options.global);
     // Folds left by Algorithm 1 are swept away first: the guarded steps never add folds, so
     // folds present at the start would otherwise only be removed at the end.
-    if (!options.init_only) sweep_folds(local, object, points, options.untangle_passes);
+    if (!options.init_only) {
+        result.kernel_moves +=
+            sweep_folds(local, object, points, options.untangle_passes).kernel_moves;
+    }
     Vertices best = points;
     std::size_t best_folds = count_folded(object, points);
     double best_kept_cf = best_cf;
@@ -153,10 +163,15 @@ CaldResult map_mesh(const GenusZeroMesh& mesh, const CaldOptions& options) {
         }
         if (options.local_smoothing) {
             for (int s = 0; s < options.local_steps; ++s) {
-                result.guard_rejections += local.sweep(points).guard_rejections;
+                const LocalSmoothingStats stats = local.sweep(points);
+                result.guard_rejections += stats.guard_rejections;
+                result.kernel_moves += stats.kernel_moves;
             }
         }
-        if (!options.global_fold_guard) sweep_folds(local, object, points, options.untangle_passes);
+        if (!options.global_fold_guard) {
+            result.kernel_moves +=
+                sweep_folds(local, object, points, options.untangle_passes).kernel_moves;
+        }
         const double cf = average_distortion(points);
         const DistortionMetrics m = distortion_metrics(object, points);
         result.history.push_back(
@@ -187,14 +202,18 @@ CaldResult map_mesh(const GenusZeroMesh& mesh, const CaldOptions& options) {
     start = std::chrono::steady_clock::now();
     const std::size_t flips_before = count_folded(object, best);
     if (!options.init_only) {
-        sweep_folds(local, object, best, options.untangle_passes,
-                    [&](int pass) { report("untangle", pass, best_cf); });
+        result.kernel_moves +=
+            sweep_folds(local, object, best, options.untangle_passes, [&](int pass) {
+                report("untangle", pass, best_cf);
+            }).kernel_moves;
     }
     if (!options.init_only && count_folded(object, best) > 0) {
         // Folds the local moves could not undo: re-embed the regions around them (Tutte, in a
         // gnomonic chart), then let the guarded local steps relax the re-embedded regions.
         result.untangle_regions = untangle(mesh, best).regions;
-        for (int s = 0; s < options.local_steps; ++s) local.sweep(best);
+        for (int s = 0; s < options.local_steps; ++s) {
+            result.kernel_moves += local.sweep(best).kernel_moves;
+        }
     }
     result.final_metrics = distortion_metrics(object, best);
     result.untangled_flips =

@@ -81,6 +81,7 @@ struct CaldResult {
     bool converged = false;                  ///< the stop test was met before max_iterations
     int best_iteration = 0;                  ///< the iteration whose map is returned (least C_F)
     std::size_t guard_rejections = 0;        ///< local moves refused because they would fold
+    std::size_t kernel_moves = 0;            ///< folded vertices moved into their ring's kernel
     std::size_t untangled_flips = 0;         ///< flips removed by the final untangling pass
     std::size_t untangle_regions = 0;        ///< regions re-embedded by untangle() at the end
     std::size_t global_steps_shortened = 0;  ///< global steps halved because they folded

@@ -5,9 +5,11 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <span>
 
 #include "cald/core/geometry.h"
 #include "cald/core/sphere.h"
@@ -29,6 +31,49 @@ LocalSmoother::LocalSmoother(const GenusZeroMesh& mesh) : mesh_(mesh) {
         inverse_frame_[static_cast<std::size_t>(f)] = planar_frame(p0, p1, p2).inverse();
     }
 }
+
+namespace {
+
+/// A point x of the ring's kernel on the sphere: triangle (x, q_k, q_k+1) is positively oriented
+/// exactly when x . (q_k x q_k+1) > 0, so the kernel is an intersection of hemispheres, and the
+/// perceptron rule (add the normal of the most violated hemisphere) finds a point of it when it
+/// is not empty. Starts from the sum of the normals, which lies inside for a convex ring.
+bool ring_kernel_point(const Vertices& sphere, std::span<const int> ring, Eigen::Vector3d& out) {
+    constexpr int max_steps = 200;
+    const std::size_t n = ring.size();
+    if (n < 3 || n > 64) return false;
+    std::array<Eigen::Vector3d, 64> normal;
+    Eigen::Vector3d x = Eigen::Vector3d::Zero();
+    for (std::size_t k = 0; k < n; ++k) {
+        const Eigen::Vector3d a = sphere.row(ring[k]).transpose();
+        const Eigen::Vector3d b = sphere.row(ring[(k + 1) % n]).transpose();
+        const Eigen::Vector3d c = a.cross(b);
+        const double length = c.norm();
+        if (!(length > 0.0)) return false;
+        normal[k] = c / length;
+        x += normal[k];
+    }
+    for (int step = 0; step < max_steps; ++step) {
+        std::size_t worst = 0;
+        double least = std::numeric_limits<double>::infinity();
+        for (std::size_t k = 0; k < n; ++k) {
+            const double d = x.dot(normal[k]);
+            if (d < least) {
+                least = d;
+                worst = k;
+            }
+        }
+        const double length = x.norm();
+        if (length > 0.0 && least > 1e-9 * length) {
+            out = x / length;
+            return out.allFinite();
+        }
+        x += normal[worst];
+    }
+    return false;
+}
+
+}  // namespace
 
 void LocalSmoother::gather(const Vertices& sphere, int v, Scratch& scratch) const {
     const TriMesh& m = mesh_.mesh();
@@ -57,11 +102,12 @@ LocalSmoother::Candidate LocalSmoother::evaluate(int v, const Eigen::Vector3d& p
     // maximum reaches `bound` (the caller's best so far, squared): the candidate cannot win.
     const auto faces = mesh_.one_rings().faces[static_cast<std::size_t>(v)];
     const std::size_t n = faces.size();
-    Candidate c{0, 0.0, 0.0};
+    Candidate c{0, 0.0, 0.0, 0.0};
     for (std::size_t i = 0; i < n; ++i) {
         Eigen::Vector3d* q = &scratch.corners[3 * i];
         q[scratch.slot[i]] = position;
         scratch.area[i] = spherical_triangle_area(q[0], q[1], q[2]);
+        c.area_sum += scratch.area[i];
         if (!(scratch.area[i] > 0.0)) ++c.folded;
     }
     if (c.folded > 0) {
@@ -180,8 +226,33 @@ bool LocalSmoother::relocate(Vertices& sphere, int v, LocalSmoothingStats& stats
             }
         }
     }
+    if (best.folded > 0) {
+        // Still folded (a ring too twisted or too large for its centroid, e.g. on a coarse
+        // mesh): look for a point of the ring's kernel, where every incident triangle is
+        // positively oriented.
+        // A kernel point can lie on the far side of a ring that wraps round: its triangles are
+        // then all positive but cover the sphere again. The move is kept only if it leaves the
+        // map's total area no further from 4 pi (it must not change the covering's degree).
+        Eigen::Vector3d inside;
+        if (ring_kernel_point(sphere, ring, inside)) {
+            const Candidate c = evaluate(v, inside, unbounded, scratch);
+            if (!scratch.total_known) {
+                scratch.total_area = spherical_face_areas(sphere, mesh_.mesh().F).sum();
+                scratch.total_known = true;
+            }
+            constexpr double full = 4.0 * std::numbers::pi;
+            const double after = scratch.total_area - current.area_sum + c.area_sum;
+            if (c.folded < best.folded &&
+                std::abs(after - full) <= std::abs(scratch.total_area - full) + 1e-9) {
+                best = c;
+                best_position = inside;
+                ++stats.kernel_moves;
+            }
+        }
+    }
     if (refused) ++stats.guard_rejections;
     if (best_position == p) return false;
+    if (scratch.total_known) scratch.total_area += best.area_sum - current.area_sum;
     sphere.row(v) = best_position.transpose();
     return true;
 }

@@ -14,7 +14,7 @@
 //     folds is rejected (LocalSmoothingStats::guard_rejections counts when this changed the
 //     choice), so smoothing never creates a flip and only removes them;
 //   - a vertex whose one-ring stays folded after the four candidates also tries the spherical
-//     centroid of its ring (the classic untangling move).
+//     centroid of its ring (the classic untangling move), then a point of its ring's kernel.
 
 #include <cstddef>
 #include <vector>
@@ -29,6 +29,9 @@ struct LocalSmoothingStats {
     /// Vertex visits at which the guard refused at least one candidate because it folds more of
     /// the one-ring's triangles than the current position does.
     std::size_t guard_rejections = 0;
+    /// Folded vertices moved into the kernel of their ring (where every incident triangle is
+    /// positively oriented) after the four candidates and the ring's centroid all stayed folded.
+    std::size_t kernel_moves = 0;
 };
 
 /// Precomputed object-side data of the local step (scaled object areas and triangle frames).
@@ -46,6 +49,7 @@ class LocalSmoother {
         int folded;
         double worst_stretch;
         double worst_squared;
+        double area_sum;  ///< signed spherical area of the one-ring's triangles
     };
     /// Per-sweep buffers, so that the per-vertex kernel does not allocate.
     struct Scratch {
@@ -53,6 +57,10 @@ class LocalSmoother {
         std::vector<int> slot;                 ///< which corner of the face is the vertex
         std::vector<double> area;              ///< spherical area per incident face
         std::vector<Eigen::Vector2d> projected;
+        /// Signed spherical area of the whole map (4 pi when it covers the sphere once), found
+        /// when first needed and kept up to date by each move after that.
+        bool total_known = false;
+        double total_area = 0.0;
     };
     bool relocate(Vertices& sphere, int v, LocalSmoothingStats& stats, Scratch& scratch) const;
     /// Loads the corners of v's incident faces into `scratch`.
