@@ -101,6 +101,21 @@ TEST(LocalSmoothingTest, VertexOnTheFarSideOfItsRingIsMovedBackAcrossIt) {
     expect_valid_sphere_map(mesh, points);
 }
 
+TEST(LocalSmoothingTest, SweepsWithMemoryGiveTheSameMapAndCountsAsFullSweeps) {
+    const GenusZeroMesh mesh(ellipsoid({2.5, 1.0, 0.8}, 3));
+    const LocalSmoother local(mesh);
+    Vertices full = initial_map(mesh).points;
+    Vertices remembered = full;
+    LocalSmoother::Memory memory;
+    for (int s = 0; s < 12; ++s) {
+        const LocalSmoothingStats a = local.sweep(full);
+        const LocalSmoothingStats b = local.sweep(remembered, memory);
+        EXPECT_EQ(a.moved, b.moved) << "sweep " << s;
+        EXPECT_EQ(a.guard_rejections, b.guard_rejections) << "sweep " << s;
+        ASSERT_EQ(full, remembered) << "sweep " << s;
+    }
+}
+
 TEST(HarmonicTest, SystemWithoutAFixedVertexIsANumericalError) {
     const TriMesh m = icosphere(1);
     const Topology topology(m);

@@ -139,8 +139,10 @@ CaldResult map_mesh(const GenusZeroMesh& mesh, const CaldOptions& options) {
     const bool smoothing =
         !options.init_only && (options.global_smoothing || options.local_smoothing);
     int since_better = 0;
+    LocalSmoother::Memory memory;
     for (int it = 1; smoothing && it <= options.max_iterations; ++it) {
         if (options.global_smoothing) {
+            memory.invalidate();
             // Guard: a global step that folds more triangles than it found is shortened
             // (halved up to three times, then skipped), so it cannot undo the bijectivity the
             // local steps maintain.
@@ -163,12 +165,13 @@ CaldResult map_mesh(const GenusZeroMesh& mesh, const CaldOptions& options) {
         }
         if (options.local_smoothing) {
             for (int s = 0; s < options.local_steps; ++s) {
-                const LocalSmoothingStats stats = local.sweep(points);
+                const LocalSmoothingStats stats = local.sweep(points, memory);
                 result.guard_rejections += stats.guard_rejections;
                 result.kernel_moves += stats.kernel_moves;
             }
         }
         if (!options.global_fold_guard) {
+            memory.invalidate();
             result.kernel_moves +=
                 sweep_folds(local, object, points, options.untangle_passes).kernel_moves;
         }

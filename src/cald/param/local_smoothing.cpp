@@ -144,8 +144,8 @@ LocalSmoother::Candidate LocalSmoother::evaluate(int v, const Eigen::Vector3d& p
     return c;
 }
 
-bool LocalSmoother::relocate(Vertices& sphere, int v, LocalSmoothingStats& stats,
-                             Scratch& scratch) const {
+bool LocalSmoother::relocate(Vertices& sphere, int v, LocalSmoothingStats& stats, Scratch& scratch,
+                             bool* refused_out) const {
     const auto ring = mesh_.one_rings().neighbors[static_cast<std::size_t>(v)];
     const auto faces = mesh_.one_rings().faces[static_cast<std::size_t>(v)];
     const std::size_t n = ring.size();
@@ -251,6 +251,7 @@ bool LocalSmoother::relocate(Vertices& sphere, int v, LocalSmoothingStats& stats
         }
     }
     if (refused) ++stats.guard_rejections;
+    if (refused_out) *refused_out = refused;
     if (best_position == p) return false;
     if (scratch.total_known) scratch.total_area += best.area_sum - current.area_sum;
     sphere.row(v) = best_position.transpose();
@@ -262,6 +263,31 @@ LocalSmoothingStats LocalSmoother::sweep(Vertices& sphere) const {
     Scratch scratch;
     for (Eigen::Index v = 0; v < sphere.rows(); ++v) {
         stats.moved += relocate(sphere, static_cast<int>(v), stats, scratch);
+    }
+    return stats;
+}
+
+LocalSmoothingStats LocalSmoother::sweep(Vertices& sphere, Memory& memory) const {
+    const auto nv = static_cast<std::size_t>(sphere.rows());
+    if (memory.stale_.size() != nv) {
+        memory.stale_.assign(nv, 1);
+        memory.refused_.assign(nv, 0);
+    }
+    LocalSmoothingStats stats;
+    Scratch scratch;
+    for (std::size_t v = 0; v < nv; ++v) {
+        if (!memory.stale_[v]) {
+            stats.guard_rejections += memory.refused_[v];
+            continue;
+        }
+        bool refused = false;
+        const bool moved = relocate(sphere, static_cast<int>(v), stats, scratch, &refused);
+        memory.refused_[v] = refused;
+        memory.stale_[v] = moved;
+        if (moved) {
+            ++stats.moved;
+            for (const int u : mesh_.one_rings().neighbors[v]) memory.stale_[u] = 1;
+        }
     }
     return stats;
 }

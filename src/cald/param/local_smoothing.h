@@ -41,6 +41,23 @@ class LocalSmoother {
 
     /// One Gauss-Seidel sweep over the vertices in index order, in place.
     LocalSmoothingStats sweep(Vertices& sphere) const;
+    /// What a run of sweeps remembers between them: a vertex that did not move at its last
+    /// visit, and whose one-ring has not moved since, would not move again (the step is a
+    /// function of its own and its ring's positions), so it is skipped.
+    class Memory {
+      public:
+        /// Forget everything, after the points were changed by something other than sweeps.
+        void invalidate() { stale_.clear(); }
+
+      private:
+        friend class LocalSmoother;
+        std::vector<char> stale_;    ///< must be visited
+        std::vector<char> refused_;  ///< its last visit refused a folding candidate
+    };
+    /// The same sweep as sweep(sphere), skipping vertices that `memory` knows would not move;
+    /// the points and the stats are those of the full sweep.
+    /// \pre sphere was changed only by sweeps with this memory since its last invalidate()
+    LocalSmoothingStats sweep(Vertices& sphere, Memory& memory) const;
     /// A sweep over the given vertices only (used to untangle around folded triangles).
     LocalSmoothingStats sweep(Vertices& sphere, const std::vector<int>& vertices) const;
 
@@ -62,7 +79,8 @@ class LocalSmoother {
         bool total_known = false;
         double total_area = 0.0;
     };
-    bool relocate(Vertices& sphere, int v, LocalSmoothingStats& stats, Scratch& scratch) const;
+    bool relocate(Vertices& sphere, int v, LocalSmoothingStats& stats, Scratch& scratch,
+                  bool* refused_out = nullptr) const;
     /// Loads the corners of v's incident faces into `scratch`.
     void gather(const Vertices& sphere, int v, Scratch& scratch) const;
     /// Folds and worst stretch of v's faces with v at `position`; the stretch loop stops early
