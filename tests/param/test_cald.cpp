@@ -168,5 +168,18 @@ TEST(CaldRealDataTest, SharedHippocampusImprovesOnItsInitialMap) {
     EXPECT_LT(r.final_metrics.area_distortion, 1.083);  // the original CALD's figure
 }
 
+TEST(CaldRealDataTest, SharedBullWhoseFirstRunFoldsIsRestartedUntilUnfolded) {
+    // Thin limbs squeezed to almost nothing by Algorithm 1's least-Ca map leave folds that no
+    // local move undoes; the run from another of its maps ends unfolded.
+    CALD_REQUIRE_SHARED_DATA();
+    const GenusZeroMesh mesh(
+        read_mesh(*test::shared_data() / "meshes" / "bull_cgal_6200v.off").mesh);
+    const CaldResult r = cald_map(mesh);
+    expect_valid_sphere_map(mesh, r.points);
+    EXPECT_EQ(r.final_metrics.flipped_triangles, 0u);
+    EXPECT_GE(r.initial_restarts, 1u);
+    EXPECT_NE(r.initial.chosen, r.first_initial_choice);
+}
+
 }  // namespace
 }  // namespace cald

@@ -2,6 +2,7 @@
 
 #include "cald/param/cald.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -97,18 +98,15 @@ CaldResult cald_map(const GenusZeroMesh& input, const CaldOptions& options) {
 
 namespace {
 
-CaldResult map_mesh(const GenusZeroMesh& mesh, const CaldOptions& options) {
+/// The framework from a given initial map: every field but `initial` and `seconds_initial`.
+CaldResult smooth_map(const GenusZeroMesh& mesh, const CaldOptions& options, Vertices points) {
     const TriMesh& object = mesh.mesh();
     const auto report = [&](const char* stage, int iteration, double cf) {
         if (options.progress) options.progress(CaldProgress{stage, iteration, cf});
     };
     CaldResult result;
-
-    auto start = std::chrono::steady_clock::now();
-    result.initial = initial_map(mesh, options.initial);
-    Vertices points = result.initial.points;
     result.initial_metrics = distortion_metrics(object, points);
-    result.seconds_initial = seconds_since(start);
+    auto start = std::chrono::steady_clock::now();
     const EqualAreaGrid cf_grid(options.global.degree, options.cf_grid);
     const auto average_distortion = [&](const Vertices& p) {
         const Eigen::VectorXd ratio = area_scaling_ratio(object, mesh.topology(), p);
@@ -224,6 +222,51 @@ CaldResult map_mesh(const GenusZeroMesh& mesh, const CaldOptions& options) {
     result.seconds_untangle = seconds_since(start);
     result.points = std::move(best);
     result.final_input_metrics = result.final_metrics;
+    return result;
+}
+
+CaldResult map_mesh(const GenusZeroMesh& mesh, const CaldOptions& options) {
+    const auto start = std::chrono::steady_clock::now();
+    InitialMap initial = initial_map(mesh, options.initial);
+    const double seconds_initial = seconds_since(start);
+    CaldResult result = smooth_map(mesh, options, initial.points);
+    // Bijectivity, last resort: a run that ends with folds is repeated from the other maps of
+    // Algorithm 1 (in order of their Ca), and the run with the fewest folds is kept (then the
+    // least Ca). Runs that end unfolded, nearly all of them, never come here.
+    if (!options.init_only && result.final_metrics.flipped_triangles > 0) {
+        std::vector<int> others;
+        for (int k = 0; k < 3; ++k) {
+            if (k != initial.chosen && initial.area_distortion[k] > 0.0) others.push_back(k);
+        }
+        std::sort(others.begin(), others.end(), [&](int a, int b) {
+            return initial.area_distortion[a] < initial.area_distortion[b];
+        });
+        const int first = initial.chosen;
+        std::size_t restarts = 0;
+        for (const int k : others) {
+            if (result.final_metrics.flipped_triangles == 0) break;
+            CaldResult other = smooth_map(mesh, options, initial.variants[k]);
+            ++restarts;
+            other.seconds_smoothing += result.seconds_smoothing;
+            other.seconds_untangle += result.seconds_untangle;
+            const bool better =
+                other.final_metrics.flipped_triangles < result.final_metrics.flipped_triangles ||
+                (other.final_metrics.flipped_triangles == result.final_metrics.flipped_triangles &&
+                 other.final_metrics.area_distortion < result.final_metrics.area_distortion);
+            if (better) {
+                result = std::move(other);
+                initial.chosen = k;
+            } else {
+                result.seconds_smoothing = other.seconds_smoothing;
+                result.seconds_untangle = other.seconds_untangle;
+            }
+        }
+        result.initial_restarts = restarts;
+        result.first_initial_choice = first;
+        if (initial.chosen != first) initial.points = initial.variants[initial.chosen];
+    }
+    result.initial = std::move(initial);
+    result.seconds_initial = seconds_initial;
     return result;
 }
 

@@ -86,6 +86,10 @@ struct CaldResult {
     std::size_t untangle_regions = 0;        ///< regions re-embedded by untangle() at the end
     std::size_t global_steps_shortened = 0;  ///< global steps halved because they folded
     std::size_t global_steps_skipped = 0;    ///< global steps dropped because they folded
+    /// Runs repeated from another map of Algorithm 1 because the first run ended with folds
+    /// (initial.chosen then names the map the result comes from).
+    std::size_t initial_restarts = 0;
+    int first_initial_choice = -1;  ///< the map of Algorithm 1 chosen by Ca, when restarted
     double seconds_initial = 0.0, seconds_smoothing = 0.0, seconds_untangle = 0.0;
 };
 

@@ -213,7 +213,8 @@ InitialMap initial_map(const GenusZeroMesh& mesh, const InitialMapOptions& optio
     for (int k = 1; k < count; ++k) {
         if (result.area_distortion[k] < result.area_distortion[result.chosen]) result.chosen = k;
     }
-    result.points = std::move(maps[result.chosen]);
+    result.points = maps[result.chosen];
+    result.variants = std::move(maps);
     return result;
 }
 

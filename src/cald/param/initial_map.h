@@ -25,6 +25,9 @@ struct InitialMap {
     int chosen = 0;
     /// Ca (eq. 3) of each of the three maps (0 where not computed).
     std::array<double, 3> area_distortion{};
+    /// The three maps (those not computed are copies of the first, with area_distortion 0), so
+    /// that a caller can start again from another.
+    std::array<Vertices, 3> variants;
     int north_pole = -1;                 ///< theta = 0
     int south_pole = -1;                 ///< theta = pi
     std::size_t date_line_vertices = 0;  ///< path length, poles included
