@@ -75,6 +75,23 @@ TEST(AreaRatioTest, AreaPreservingMapHasUnitRatioEverywhere) {
     EXPECT_NEAR((ratio.array() - 1.0).abs().maxCoeff(), 0.0, 0.05);
 }
 
+TEST(MetricsTest, LeavingOutTheAnglesChangesNoOtherMeasure) {
+    const TriMesh m = icosphere(2);
+    Vertices moved = m.V;
+    moved.col(0) *= 1.7;  // an ellipsoid's points pushed back onto the sphere
+    moved.rowwise().normalize();
+    const DistortionMetrics full = distortion_metrics(m, moved);
+    const DistortionMetrics light = distortion_metrics(m, moved, {.angle_distortion = false});
+    EXPECT_GT(full.angle_distortion_deg, 0.0);
+    EXPECT_EQ(light.angle_distortion_deg, 0.0);
+    EXPECT_EQ(light.area_distortion, full.area_distortion);
+    EXPECT_EQ(light.area_distortion_object_weighted, full.area_distortion_object_weighted);
+    EXPECT_EQ(light.length_distortion, full.length_distortion);
+    EXPECT_EQ(light.worst_length_distortion, full.worst_length_distortion);
+    EXPECT_EQ(light.flipped_triangles, full.flipped_triangles);
+    EXPECT_EQ(light.mean_abs_log_area_ratio, full.mean_abs_log_area_ratio);
+}
+
 TEST(MetricsTest, MismatchedSizesAreRefused) {
     const TriMesh m = icosphere(1);
     EXPECT_THROW((void)distortion_metrics(m, icosphere(0).V), InvalidArgumentError);

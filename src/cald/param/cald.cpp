@@ -174,7 +174,7 @@ CaldResult smooth_map(const GenusZeroMesh& mesh, const CaldOptions& options, Ver
                 sweep_folds(local, object, points, options.untangle_passes).kernel_moves;
         }
         const double cf = average_distortion(points);
-        const DistortionMetrics m = distortion_metrics(object, points);
+        const DistortionMetrics m = distortion_metrics(object, points, {.angle_distortion = false});
         result.history.push_back(
             {it, cf, m.area_distortion, m.length_distortion, m.flipped_triangles});
         result.iterations = it;

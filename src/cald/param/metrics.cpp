@@ -51,7 +51,8 @@ Eigen::Vector2d triangle_stretch(const Eigen::Vector3d& p0, const Eigen::Vector3
     return {q + r, std::abs(q - r)};
 }
 
-DistortionMetrics distortion_metrics(const TriMesh& object, const Vertices& sphere) {
+DistortionMetrics distortion_metrics(const TriMesh& object, const Vertices& sphere,
+                                     const DistortionMetricsOptions& options) {
     if (sphere.rows() != object.num_vertices()) {
         throw InvalidArgumentError("distortion_metrics: the map has " +
                                    std::to_string(sphere.rows()) + " points for " +
@@ -102,6 +103,7 @@ DistortionMetrics distortion_metrics(const TriMesh& object, const Vertices& sphe
         cs += (big * big + 1.0 / (small * small)) * magnitude;
         m.worst_length_distortion = std::max({m.worst_length_distortion, big, 1.0 / small});
 
+        if (!options.angle_distortion) continue;
         const double object_angles[3] = {angle(p0, p1, p2), angle(p1, p2, p0), angle(p2, p0, p1)};
         const double sphere_angles[3] = {spherical_corner_angle(q0, q1, q2),
                                          spherical_corner_angle(q1, q2, q0),
@@ -114,7 +116,9 @@ DistortionMetrics distortion_metrics(const TriMesh& object, const Vertices& sphe
     m.length_distortion = total_sphere > 0.0 ? std::sqrt(cs / (2.0 * total_sphere)) : max_ratio;
     m.mean_abs_log_area_ratio = log_ratio / total_obj;
     m.angle_distortion_deg =
-        nf > 0 ? angles / (3.0 * static_cast<double>(nf)) * 180.0 / std::numbers::pi : 0.0;
+        nf > 0 && options.angle_distortion
+            ? angles / (3.0 * static_cast<double>(nf)) * 180.0 / std::numbers::pi
+            : 0.0;
     return m;
 }
 

@@ -33,10 +33,18 @@ struct DistortionMetrics {
     double angle_distortion_deg = 0.0;
 };
 
+struct DistortionMetricsOptions {
+    /// false: angle_distortion_deg is left at 0 (it costs six arc tangents per triangle; a
+    /// caller that tracks Ca, Cs and flips per iteration does not need it). The other fields
+    /// are the same either way, to the last bit.
+    bool angle_distortion = true;
+};
+
 /// Distortion of the map that sends vertex i of `object` to row i of `sphere`.
 /// \pre sphere has one unit-length row per object vertex; object faces point outward
 /// \throw InvalidArgumentError if the sizes differ or the object has no area
-[[nodiscard]] DistortionMetrics distortion_metrics(const TriMesh& object, const Vertices& sphere);
+[[nodiscard]] DistortionMetrics distortion_metrics(const TriMesh& object, const Vertices& sphere,
+                                                   const DistortionMetricsOptions& options = {});
 
 /// The triangle in a 2-D frame of its own plane: columns are p1 - p0 and p2 - p0, the first
 /// along the x axis (so the matrix is upper triangular with a positive diagonal).
