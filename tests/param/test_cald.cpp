@@ -43,6 +43,18 @@ TEST(InitialMapTest, EllipsoidMapCoversTheSphereWithPolesOnTheLongAxis) {
     EXPECT_NEAR(std::abs(mesh.mesh().V(m.north_pole, 0)), 3.0, 1e-9);
 }
 
+TEST(InitialMapTest, ChoiceOptionPicksTheMapItNames) {
+    const GenusZeroMesh mesh(ellipsoid({3.0, 1.5, 1.0}, 3));
+    const InitialMap first = initial_map(mesh, {.choice = InitialChoice::first});
+    EXPECT_EQ(first.chosen, 0);
+    EXPECT_EQ(first.points, first.variants[0]);
+    const InitialMap length = initial_map(mesh, {.choice = InitialChoice::length});
+    EXPECT_EQ(length.length_distortion[length.chosen],
+              *std::min_element(length.length_distortion.begin(), length.length_distortion.end()));
+    EXPECT_EQ(length.points, length.variants[length.chosen]);
+    for (const double cs : length.length_distortion) EXPECT_GE(cs, 1.0);
+}
+
 TEST(CaldTest, SmoothingLowersAreaDistortionAndStaysBijective) {
     const GenusZeroMesh mesh(ellipsoid({2.5, 1.0, 0.8}, 3));
     const CaldResult r = cald_map(mesh);

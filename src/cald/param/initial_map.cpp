@@ -188,7 +188,13 @@ InitialMap initial_map(const GenusZeroMesh& mesh, const InitialMapOptions& optio
     std::array<Vertices, 3> maps;
     maps[0] = latitude_longitude_map(mesh, weights, result.north_pole, result.south_pole,
                                      result.date_line_vertices);
-    result.area_distortion[0] = distortion_metrics(mesh.mesh(), maps[0]).area_distortion;
+    const auto measure = [&](int k) {
+        const DistortionMetrics m =
+            distortion_metrics(mesh.mesh(), maps[k], {.angle_distortion = false});
+        result.area_distortion[k] = m.area_distortion;
+        result.length_distortion[k] = m.length_distortion;
+    };
+    measure(0);
     int count = 1;
     if (options.rotations) {
         const Eigen::Matrix3d about_x(Eigen::AngleAxisd(pi / 2, Eigen::Vector3d::UnitX()));
@@ -206,12 +212,14 @@ InitialMap initial_map(const GenusZeroMesh& mesh, const InitialMapOptions& optio
         } catch (const NumericalError&) {
         }
         for (int k = 1; k < count; ++k) {
-            result.area_distortion[k] = distortion_metrics(mesh.mesh(), maps[k]).area_distortion;
+            measure(k);
         }
     }
     result.chosen = 0;
-    for (int k = 1; k < count; ++k) {
-        if (result.area_distortion[k] < result.area_distortion[result.chosen]) result.chosen = k;
+    const std::array<double, 3>& score =
+        options.choice == InitialChoice::length ? result.length_distortion : result.area_distortion;
+    for (int k = 1; k < count && options.choice != InitialChoice::first; ++k) {
+        if (score[k] < score[result.chosen]) result.chosen = k;
     }
     result.points = maps[result.chosen];
     result.variants = std::move(maps);

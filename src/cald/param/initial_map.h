@@ -14,9 +14,17 @@
 
 namespace cald {
 
+/// Step 5 of Algorithm 1: which of the three maps to keep.
+enum class InitialChoice {
+    area,    ///< the least Ca (eq. 3), as the paper says
+    length,  ///< the least Cs (eq. 4)
+    first,   ///< always the map of step 2, as the original implementation does
+};
+
 struct InitialMapOptions {
     /// Steps 3 and 4 of Algorithm 1 (recompute longitude in frames turned about x, then y).
     bool rotations = true;
+    InitialChoice choice = InitialChoice::area;
 };
 
 struct InitialMap {
@@ -25,6 +33,8 @@ struct InitialMap {
     int chosen = 0;
     /// Ca (eq. 3) of each of the three maps (0 where not computed).
     std::array<double, 3> area_distortion{};
+    /// Cs (eq. 4) of each of the three maps (0 where not computed).
+    std::array<double, 3> length_distortion{};
     /// The three maps (those not computed are copies of the first, with area_distortion 0), so
     /// that a caller can start again from another.
     std::array<Vertices, 3> variants;
