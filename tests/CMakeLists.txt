@@ -36,7 +36,8 @@ cald_test(test_param
     param/test_authalic.cpp
     param/test_cald.cpp
     param/test_metrics.cpp
-    param/test_progressive.cpp)
+    param/test_progressive.cpp
+    param/test_vertex_fan.cpp)
 
 cald_test(test_remesh
     remesh/test_geometry_image.cpp

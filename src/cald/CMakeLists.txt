@@ -72,7 +72,8 @@ add_library(cald_param
     param/metrics.cpp
     param/progressive_map.cpp
     param/tutte_map.cpp
-    param/untangle.cpp)
+    param/untangle.cpp
+    param/vertex_fan.cpp)
 add_library(cald::param ALIAS cald_param)
 target_link_libraries(cald_param PUBLIC cald_core cald_sh
     PRIVATE CHOLMOD::CHOLMOD OpenMP::OpenMP_CXX cald_warnings)

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <string>
+
 #include <nlohmann/json.hpp>
 
 #include "cald/core/check.h"
@@ -166,6 +169,34 @@ TEST(CliSurface, ShapeAcceptsALabelMap) {
     const auto j = nlohmann::json::parse(test::slurp(dir / "m.json"));
     EXPECT_EQ(j.at("degree"), 4);
     EXPECT_TRUE(check_mesh(read_mesh(dir / "s.off").mesh).can_map_to_sphere);
+}
+
+TEST(CliSurfaceRealData, SpongeLikeThalamicLabelsMapOneToOne) {
+    // Three colin27 labels with hundreds of components and handles: their repaired surfaces
+    // are sponge-like, and the progressive start once could not put a vertex back on them
+    // (its ring's centroid fell on a vertex of the ring at 8 vertices, and the squeeze grew).
+    // The start is what is tested: the descent after it is cut short.
+    const auto root = test::shared_data();
+    if (!root) GTEST_SKIP() << "shared test data not found";
+    const auto labels = *root / "volumes/colin27_histthal_labels_1mm.nii.gz";
+    if (!std::filesystem::exists(labels)) GTEST_SKIP() << labels << " not found";
+    const test::TempDir dir;
+    for (const int label : {24, 109, 110}) {
+        SCOPED_TRACE(label);
+        const auto surface = dir / ("label" + std::to_string(label) + ".off");
+        const test::Outcome s =
+            run_cald("surface " + quote(labels) + " --label " + std::to_string(label) +
+                     " --target-vertices 1500 --quiet -o " + quote(surface));
+        ASSERT_EQ(s.code, 0) << s.out << s.err;
+        const auto report = dir / "map.json";
+        const test::Outcome m =
+            run_cald("map " + quote(surface) + " -o " + quote(dir / "sphere.off") +
+                     " --max-iterations 100 --quiet --report " + quote(report));
+        ASSERT_EQ(m.code, 0) << m.out << m.err;
+        const auto j = nlohmann::json::parse(test::slurp(report));
+        EXPECT_EQ(j.at("bijectivity").at("certified"), true);
+        EXPECT_EQ(j.at("final").at("flipped_triangles"), 0);
+    }
 }
 
 }  // namespace

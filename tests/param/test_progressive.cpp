@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <numbers>
 #include <string>
 
@@ -8,6 +9,7 @@
 #include "cald/core/shapes.h"
 #include "cald/core/sphere.h"
 #include "cald/param/authalic.h"
+#include "cald/param/authalic_energy.h"
 #include "cald/param/bijectivity.h"
 #include "cald/param/progressive_map.h"
 #include "support/hedgehog.h"
@@ -76,6 +78,73 @@ TEST(ProgressiveMapTest, OutOfRangeOptionsAreRefused) {
         EXPECT_NE(std::string(e.what()).find("progressive_sphere_map"), std::string::npos);
         EXPECT_NE(std::string(e.what()).find("level_growth"), std::string::npos);
     }
+    for (const bool sweeps : {false, true}) {
+        o = ProgressiveMapOptions{};
+        if (sweeps) {
+            o.relax_sweeps = -1;
+        } else {
+            o.relax_ratio = -1.0;
+        }
+        try {
+            (void)progressive_sphere_map(mesh, o);
+            FAIL() << "expected InvalidArgumentError";
+        } catch (const InvalidArgumentError& e) {
+            EXPECT_NE(std::string(e.what()).find(sweeps ? "relax_sweeps" : "relax_ratio"),
+                      std::string::npos);
+        }
+    }
+}
+
+/// The smallest ratio of sphere to object area over the faces (object scaled to 4 pi).
+double worst_area_ratio(const TriMesh& object, const Vertices& points) {
+    const AuthalicEnergy energy(object, 0.0);
+    double worst = std::numeric_limits<double>::infinity();
+    for (Eigen::Index f = 0; f < object.num_faces(); ++f) {
+        const double omega = spherical_triangle_area(points.row(object.F(f, 0)).transpose(),
+                                                     points.row(object.F(f, 1)).transpose(),
+                                                     points.row(object.F(f, 2)).transpose());
+        worst = std::min(worst, omega / energy.object_areas()(f));
+    }
+    return worst;
+}
+
+TEST(ProgressiveMapTest, MovingTheRingsOfSqueezedSplitsOpensTheWorstFace) {
+    // With no descent of whole levels, only the placement of each vertex and the moves of the
+    // rings of squeezed ones stand between the spikes and faces of almost no area.
+    const GenusZeroMesh mesh(test::hedgehog());
+    ProgressiveMapOptions o;
+    o.level_iterations = 0;
+    o.relax_ratio = 0.0;
+    const ProgressiveMap plain = progressive_sphere_map(mesh, o);
+    EXPECT_EQ(plain.relaxed_splits, 0);
+    o.relax_ratio = ProgressiveMapOptions{}.relax_ratio;
+    const ProgressiveMap relaxed = progressive_sphere_map(mesh, o);
+    EXPECT_GT(relaxed.relaxed_splits, 0);
+    EXPECT_TRUE(relaxed.certificate.bijective());
+    EXPECT_GT(worst_area_ratio(mesh.mesh(), relaxed.points),
+              worst_area_ratio(mesh.mesh(), plain.points));
+}
+
+TEST(ProgressiveMapTest, ASplitThatNothingMayOpenIsAnErrorThatNamesTheVertex) {
+    // The kernel's centre puts vertices in, but neither their rings nor the levels may move:
+    // a spike's fan squeezes shut, the five rescues can do nothing, and the error says so.
+    const GenusZeroMesh mesh(test::hedgehog());
+    ProgressiveMapOptions o;
+    o.level_iterations = 0;
+    o.relax_sweeps = 0;
+    try {
+        (void)progressive_sphere_map(mesh, o);
+        FAIL() << "expected NumericalError";
+    } catch (const NumericalError& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("progressive_sphere_map: vertex "), std::string::npos) << what;
+        EXPECT_NE(what.find("cannot be put back"), std::string::npos) << what;
+        EXPECT_NE(what.find("5 rescues"), std::string::npos) << what;
+    }
+    // The default moves open it.
+    o = ProgressiveMapOptions{};
+    o.level_iterations = 0;
+    EXPECT_TRUE(progressive_sphere_map(mesh, o).certificate.bijective());
 }
 
 TEST(AuthalicStartTest, TheDefaultStartMapsTheSpikesThatDefeatTheTutteStart) {

@@ -82,14 +82,18 @@ Eigen::Matrix<double, Eigen::Dynamic, 3> face_edge_lengths(const TriMesh& mesh) 
     return lengths;
 }
 
+double corner_cotangent(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
+                        const Eigen::Vector3d& r) {
+    const Eigen::Vector3d x = q - p, y = r - p;
+    return x.dot(y) / x.cross(y).norm();
+}
+
 Eigen::Matrix<double, Eigen::Dynamic, 3> corner_cotangents(const TriMesh& mesh) {
     Eigen::Matrix<double, Eigen::Dynamic, 3> cot(mesh.num_faces(), 3);
     for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
         for (int k = 0; k < 3; ++k) {
-            const Eigen::Vector3d p = corner(mesh, f, k);
-            const Eigen::Vector3d x = corner(mesh, f, (k + 1) % 3) - p;
-            const Eigen::Vector3d y = corner(mesh, f, (k + 2) % 3) - p;
-            cot(f, k) = x.dot(y) / x.cross(y).norm();
+            cot(f, k) = corner_cotangent(corner(mesh, f, k), corner(mesh, f, (k + 1) % 3),
+                                         corner(mesh, f, (k + 2) % 3));
         }
     }
     return cot;

@@ -32,6 +32,9 @@ namespace cald {
 /// the edge from corner k + 1 to corner k + 2. Negative for an obtuse angle; not finite where
 /// cross(x, y) = 0 (a face of zero area).
 [[nodiscard]] Eigen::Matrix<double, Eigen::Dynamic, 3> corner_cotangents(const TriMesh& mesh);
+/// The same for one corner: the cotangent of the angle at p in the triangle (p, q, r).
+[[nodiscard]] double corner_cotangent(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
+                                      const Eigen::Vector3d& r);
 /// Area-weighted centroid of the surface.
 [[nodiscard]] Eigen::Vector3d surface_centroid(const TriMesh& mesh);
 /// Length of the diagonal of the axis-aligned bounding box of the vertices (0 for no vertex).

@@ -99,6 +99,7 @@ AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& op
         result.start_levels = start.levels;
         result.start_level_iterations = start.level_iterations;
         result.start_rescues = start.rescues;
+        result.start_relaxed_splits = start.relaxed_splits;
         x = std::move(start.points);
     } else {
         TutteMap start = tutte_sphere_map(mesh, options.start);

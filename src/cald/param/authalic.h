@@ -83,9 +83,10 @@ struct AuthalicResult {
     /// (authalic_descent)
     std::string start_projection;
     std::size_t start_untangled_faces = 0;
-    int start_levels = 0;            ///< levels the progressive start optimised as a whole
-    int start_level_iterations = 0;  ///< descent iterations spent on them
-    int start_rescues = 0;           ///< extra level optimisations that squeezed splits called for
+    int start_levels = 0;               ///< levels the progressive start optimised as a whole
+    int start_level_iterations = 0;     ///< descent iterations spent on them
+    int start_rescues = 0;              ///< rescue attempts for squeezed splits (progressive_map.h)
+    int start_relaxed_splits = 0;       ///< splits whose ring the start moved too
     DistortionMetrics initial_metrics;  ///< of the start
     DistortionMetrics final_metrics;
     MapCertificate certificate;  ///< of the result (always bijective)

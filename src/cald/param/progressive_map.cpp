@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -16,10 +17,11 @@
 #include "cald/core/check.h"
 #include "cald/core/collapse_hierarchy.h"
 #include "cald/core/errors.h"
+#include "cald/core/geometry.h"
 #include "cald/core/sphere.h"
 #include "cald/param/authalic.h"
-#include "cald/param/authalic_face.h"
 #include "cald/param/tutte_map.h"
+#include "cald/param/vertex_fan.h"
 
 namespace cald {
 namespace {
@@ -34,66 +36,8 @@ double triangle_area(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const E
     return 0.5 * (b - a).cross(c - a).norm();
 }
 
-/// One face of the vertex being placed, turned so that the vertex is its first corner.
-struct FanFace {
-    int b = -1, c = -1;
-    int slot = 0;       ///< the vertex's corner in the face as stored, (slot + 1) % 3 is b
-    double area = 0.0;  ///< object area, the level scaled to 4 pi
-    std::array<double, 3> cot{};  ///< object cotangents at (v, b, c)
-};
-
-/// The energy of the faces around a vertex at p (authalic_energy.h), and its gradient in p.
-class Fan {
-  public:
-    Fan(const Vertices& points, double shape_weight) : points_(&points), mu_(shape_weight) {}
-
-    std::vector<FanFace>& faces() { return faces_; }
-
-    /// +infinity if a face folds or the fan's area is not `area` (it wrapped round the sphere).
-    double value(const Eigen::Vector3d& p, Eigen::Vector3d* gradient, double area) const {
-        double e = 0.0, omega_sum = 0.0;
-        if (gradient != nullptr) gradient->setZero();
-        for (const FanFace& f : faces_) {
-            const Eigen::Vector3d b = points_->row(f.b).transpose();
-            const Eigen::Vector3d c = points_->row(f.c).transpose();
-            double omega = 0.0;
-            std::array<Eigen::Vector3d, 3> g;
-            const double ef = gradient != nullptr
-                                  ? param_detail::face_energy<true>(p, b, c, f.area, f.cot.data(),
-                                                                    mu_, omega, g.data())
-                                  : param_detail::face_energy<false>(p, b, c, f.area, f.cot.data(),
-                                                                     mu_, omega, nullptr);
-            if (!std::isfinite(ef)) return std::numeric_limits<double>::infinity();
-            e += ef;
-            omega_sum += omega;
-            if (gradient != nullptr) *gradient += g[0];
-        }
-        if (std::abs(omega_sum - area) > 0.5 * std::numbers::pi) {
-            return std::numeric_limits<double>::infinity();
-        }
-        if (gradient != nullptr) *gradient -= gradient->dot(p) * p;
-        return e;
-    }
-
-    /// Every face positively oriented, by the test of the certificate (bijectivity.h) with the
-    /// corners in the order the face stores them: rotated, a nearly flat triangle can round
-    /// to the other sign.
-    [[nodiscard]] bool positive(const Eigen::Vector3d& p) const {
-        for (const FanFace& f : faces_) {
-            Eigen::Vector3d x[3];
-            x[f.slot] = p;
-            x[(f.slot + 1) % 3] = points_->row(f.b).transpose();
-            x[(f.slot + 2) % 3] = points_->row(f.c).transpose();
-            if (!(spherical_orientation(x[0], x[1], x[2]) > 0.0)) return false;
-        }
-        return true;
-    }
-
-  private:
-    const Vertices* points_;
-    double mu_;
-    std::vector<FanFace> faces_;
-};
+using param_detail::FanFace;
+using param_detail::VertexFan;
 
 class Refiner {
   public:
@@ -118,22 +62,43 @@ class Refiner {
         // A level within one growth step of the full mesh is left to the caller's descent of the
         // full mesh, which would redo its work (at 1M vertices it was a third of the start).
         const double last_level = static_cast<double>(mesh_.num_vertices()) / options_.level_growth;
+        incident_.assign(static_cast<std::size_t>(mesh_.num_vertices()), {});
+        in_region_.assign(static_cast<std::size_t>(mesh_.num_vertices()), 0);
+        const auto& F = splitter_.faces();
+        for (Eigen::Index f = 0; f < F.rows(); ++f) {
+            if (!splitter_.face_alive()[static_cast<std::size_t>(f)]) continue;
+            for (int k = 0; k < 3; ++k) {
+                incident_[static_cast<std::size_t>(F(f, k))].push_back(static_cast<int>(f));
+            }
+        }
         while (splitter_.remaining() > 0) {
-            const HalfEdgeCollapse& c = splitter_.split();
+            const HalfEdgeCollapse& c = split();
             // Where earlier splits have squeezed the fan below rounding, go back to the level
-            // before this split (certified), let the descent open it, and try again.
+            // before this split (certified), open the region round u by moving its vertices
+            // (1, 2, then 4 rings), then by optimising the level as a whole, and try again.
             for (int rescue = 0; !put_back(c); ++rescue) {
-                if (rescue == 3) {
+                if (rescue == 5) {
                     throw NumericalError(
                         "progressive_sphere_map: vertex " + std::to_string(c.removed) +
                         " cannot be put back beside vertex " + std::to_string(c.kept) +
-                        " without folding a face, even after optimising the level " +
-                        std::to_string(rescue) + " times (rounding)");
+                        " without folding a face, even after 5 rescues (its neighbourhood "
+                        "moved 3 times, the level optimised twice; rounding)");
                 }
-                splitter_.unsplit();
-                out.level_iterations += optimise_level();
+                unsplit(c);
+                if (rescue < 3 && options_.relax_sweeps > 0) {
+                    relax_region(c.kept, 1 << rescue);
+                } else {
+                    out.level_iterations += optimise_level();
+                }
                 ++out.rescues;
-                splitter_.split();
+                split();
+            }
+            // A fan left with a face far below its share of the sphere is opened by moving its
+            // ring too: a squeeze left in place compounds with the splits that follow inside it.
+            if (options_.relax_sweeps > 0 &&
+                fan_.worst_ratio(point(c.removed)) < options_.relax_ratio) {
+                relax_region(c.removed, 1);
+                ++out.relaxed_splits;
             }
             const auto alive = static_cast<double>(splitter_.alive_vertices());
             if (alive >= next_level && alive <= last_level) {
@@ -153,6 +118,42 @@ class Refiner {
     double face_area(Eigen::Index f) const {
         const auto& F = splitter_.faces();
         return triangle_area(object(F(f, 0)), object(F(f, 1)), object(F(f, 2)));
+    }
+
+    const HalfEdgeCollapse& split() {
+        const HalfEdgeCollapse& c = splitter_.split();
+        for (int i = 0; i < c.corner_count; ++i) {
+            const int f =
+                hierarchy_.changed_corners[static_cast<std::size_t>(c.first_corner + i)] / 3;
+            move_incidence(f, c.kept, c.removed);
+        }
+        const auto& F = splitter_.faces();
+        for (const int f : c.removed_faces) {
+            for (int k = 0; k < 3; ++k) incident_[static_cast<std::size_t>(F(f, k))].push_back(f);
+        }
+        return c;
+    }
+
+    void unsplit(const HalfEdgeCollapse& c) {
+        const auto& F = splitter_.faces();
+        for (const int f : c.removed_faces) {
+            for (int k = 0; k < 3; ++k) move_incidence(f, F(f, k), -1);
+        }
+        for (int i = 0; i < c.corner_count; ++i) {
+            const int f =
+                hierarchy_.changed_corners[static_cast<std::size_t>(c.first_corner + i)] / 3;
+            move_incidence(f, c.removed, c.kept);
+        }
+        splitter_.unsplit();
+    }
+
+    /// Face f leaves the faces of vertex `from` and, if `to` >= 0, joins those of `to`.
+    void move_incidence(int f, int from, int to) {
+        std::vector<int>& list = incident_[static_cast<std::size_t>(from)];
+        const auto it = std::find(list.begin(), list.end(), f);
+        assert(it != list.end() && "a face leaves a vertex it is not on");
+        list.erase(it);
+        if (to >= 0) incident_[static_cast<std::size_t>(to)].push_back(f);
     }
 
     void place_base(ProgressiveMap& out) {
@@ -251,7 +252,6 @@ class Refiner {
     /// (and nothing changed) if rounding leaves no such point.
     bool put_back(const HalfEdgeCollapse& c) {
         const int v = c.removed, u = c.kept;
-        const auto& F = splitter_.faces();
         std::vector<int>& ids = fan_ids_;
         ids.clear();
         for (int i = 0; i < c.corner_count; ++i) {
@@ -268,35 +268,16 @@ class Refiner {
         std::vector<FanFace>& fan = fan_.faces();
         fan.clear();
         for (std::size_t i = 0; i < ids.size(); ++i) {
-            const int f = ids[i];
-            int k = 0;
-            while (F(f, k) != v) ++k;
-            FanFace ff;
-            ff.slot = k;
-            ff.b = F(f, (k + 1) % 3);
-            ff.c = F(f, (k + 2) % 3);
-            const Eigen::Vector3d pv = object(v), pb = object(ff.b), pc = object(ff.c);
-            const double a = triangle_area(pv, pb, pc);
-            area_after += a;
+            const FanFace ff = fan_face(ids[i], v);
+            area_after += ff.area;
             if (i < changed) {
-                area_before += triangle_area(object(u), pb, pc);
+                area_before += triangle_area(object(u), object(ff.b), object(ff.c));
                 fan_area += spherical_triangle_area(point(u), point(ff.b), point(ff.c));
-            }
-            ff.area = a;
-            const Eigen::Vector3d corners[3] = {pv, pb, pc};
-            for (int j = 0; j < 3; ++j) {
-                const Eigen::Vector3d x = corners[(j + 1) % 3] - corners[j];
-                const Eigen::Vector3d y = corners[(j + 2) % 3] - corners[j];
-                const double cross = x.cross(y).norm();
-                ff.cot[static_cast<std::size_t>(j)] = cross > 0.0 ? x.dot(y) / cross : 0.0;
             }
             fan.push_back(ff);
         }
         const double level_area = level_area_ + area_after - area_before;
-        const double scale = 4.0 * std::numbers::pi / level_area;
-        // A face of zero object area (possible on the coarse levels only through rounding)
-        // would make log(a / A) infinite; it gets a floor that leaves the others in charge.
-        for (FanFace& ff : fan) ff.area = std::max(ff.area * scale, 1e-12 * fan_area);
+        scale_fan(level_area, fan_area);
 
         // A valid start: the fan's centroid if it is one, else a point near u inside the wedge of
         // the two new faces, moved closer to u until every face is positive.
@@ -305,6 +286,11 @@ class Refiner {
         Eigen::Vector3d p = centroid.normalized();
         double e = std::numeric_limits<double>::infinity();
         if (fan_.positive(p)) e = fan_.value(p, nullptr, fan_area);
+        // On the coarse levels the centroid can fall on u itself (a ring round the sphere),
+        // which leaves a face of no area: the kernel's centre is then the better start.
+        if (!std::isfinite(e) || fan_.worst_ratio(p) < options_.relax_ratio) {
+            better_start(p, e, fan_area);
+        }
         if (!std::isfinite(e)) {
             const Eigen::Vector3d pu = point(u);
             Eigen::Vector3d d = Eigen::Vector3d::Zero();
@@ -331,40 +317,95 @@ class Refiner {
                 return false;
             }
         }
-        // A few descent steps on the fan's energy; a step that folds a face is infinite, so it is
-        // halved, and p stays valid.
-        Eigen::Vector3d g;
-        e = fan_.value(p, &g, fan_area);
-        for (int step = 0; step < options_.placement_steps; ++step) {
-            const double gn = g.norm();
-            if (!(gn > 0.0)) break;
-            // The first trial moves p by half the fan's mean radius: a point put in beside u
-            // must be able to leave it in one step. Folding trials are infinite and halved.
-            double radius = 0.0;
-            for (const FanFace& ff : fan) radius += (point(ff.b) - p).norm();
-            double t = 0.5 * radius / static_cast<double>(fan.size()) / gn;
-            bool moved = false;
-            // Plain decrease rather than Armijo's: next to a nearly flat face the barrier's
-            // gradient is so large (1e31 was seen) that the linear model asks for more decrease
-            // than the energy has, and only a step below the face's height, 60 halvings down,
-            // would pass.
-            for (int halving = 0; halving < 80; ++halving, t *= 0.5) {
-                const Eigen::Vector3d q = (p - t * g).normalized();
-                Eigen::Vector3d gq;
-                const double eq = fan_.value(q, &gq, fan_area);
-                if (eq < e && fan_.positive(q)) {
-                    p = q;
-                    e = eq;
-                    g = gq;
-                    moved = true;
-                    break;
-                }
-            }
-            if (!moved) break;
-        }
-        points_.row(v) = p.transpose();
+        points_.row(v) = fan_.descend(p, fan_area, options_.placement_steps).transpose();
         level_area_ = level_area;
         return true;
+    }
+
+    /// Face f turned so that w is its first corner, with its object area (unscaled) and
+    /// cotangents.
+    [[nodiscard]] FanFace fan_face(int f, int w) const {
+        const auto& F = splitter_.faces();
+        int k = 0;
+        while (F(f, k) != w) ++k;
+        FanFace ff;
+        ff.slot = k;
+        ff.b = F(f, (k + 1) % 3);
+        ff.c = F(f, (k + 2) % 3);
+        const Eigen::Vector3d corners[3] = {object(w), object(ff.b), object(ff.c)};
+        ff.area = triangle_area(corners[0], corners[1], corners[2]);
+        for (int j = 0; j < 3; ++j) {
+            // A face of zero object area (rounding, on a coarse level) has no angles: 0 leaves
+            // its shape term out, and its area floor (scale_fan) keeps the area term finite.
+            const double cot =
+                corner_cotangent(corners[j], corners[(j + 1) % 3], corners[(j + 2) % 3]);
+            ff.cot[static_cast<std::size_t>(j)] = std::isfinite(cot) ? cot : 0.0;
+        }
+        return ff;
+    }
+
+    /// The fan's object areas scaled to a level of total area `level_area` on 4 pi. A face of
+    /// zero object area (possible on the coarse levels only through rounding) would make
+    /// log(a / A) infinite; it gets a floor that leaves the others in charge.
+    void scale_fan(double level_area, double fan_area) {
+        const double scale = 4.0 * std::numbers::pi / level_area;
+        for (FanFace& ff : fan_.faces()) ff.area = std::max(ff.area * scale, 1e-12 * fan_area);
+    }
+
+    /// Moves each vertex within `rings` rings of v (v too) down its own fan's energy, in
+    /// Gauss-Seidel sweeps in a fixed order.
+    void relax_region(int v, int rings) {
+        const auto& F = splitter_.faces();
+        region_.assign(1, v);
+        in_region_[static_cast<std::size_t>(v)] = 1;
+        for (std::size_t begin = 0, ring = 0; ring < static_cast<std::size_t>(rings); ++ring) {
+            const std::size_t end = region_.size();
+            for (std::size_t i = begin; i < end; ++i) {
+                for (const int f : incident_[static_cast<std::size_t>(region_[i])]) {
+                    for (int k = 0; k < 3; ++k) {
+                        const int w = F(f, k);
+                        if (in_region_[static_cast<std::size_t>(w)] == 0) {
+                            in_region_[static_cast<std::size_t>(w)] = 1;
+                            region_.push_back(w);
+                        }
+                    }
+                }
+            }
+            begin = end;
+        }
+        for (const int w : region_) in_region_[static_cast<std::size_t>(w)] = 0;
+        std::sort(region_.begin(), region_.end());
+        for (int sweep = 0; sweep < options_.relax_sweeps; ++sweep) {
+            for (const int w : region_) relax(w);
+        }
+    }
+
+    void relax(int w) {
+        std::vector<FanFace>& fan = fan_.faces();
+        fan.clear();
+        double fan_area = 0.0;
+        for (const int f : incident_[static_cast<std::size_t>(w)]) {
+            fan.push_back(fan_face(f, w));
+            fan_area += spherical_triangle_area(point(w), point(fan.back().b), point(fan.back().c));
+        }
+        scale_fan(level_area_, fan_area);
+        Eigen::Vector3d p = point(w);
+        double e = fan_.value(p, nullptr, fan_area);
+        const double worst = fan_.worst_ratio(p);
+        if (worst < options_.relax_ratio) better_start(p, e, fan_area, worst);
+        points_.row(w) = fan_.descend(p, fan_area, options_.placement_steps, true).transpose();
+    }
+
+    /// Moves p (energy e, +infinity if not valid) to the centre of the fan's kernel if that
+    /// is valid and lower, and its smallest area ratio is at least `worst`.
+    void better_start(Eigen::Vector3d& p, double& e, double fan_area, double worst = 0.0) const {
+        const Eigen::Vector3d q = fan_.kernel_centre();
+        if (q.isZero() || !fan_.positive(q)) return;
+        const double eq = fan_.value(q, nullptr, fan_area);
+        if (eq < e && fan_.worst_ratio(q) >= worst) {
+            p = q;
+            e = eq;
+        }
     }
 
     const TriMesh& mesh_;
@@ -372,9 +413,11 @@ class Refiner {
     const ProgressiveMapOptions options_;
     VertexSplitter splitter_;
     Vertices points_;
-    Fan fan_;
+    VertexFan fan_;
     double level_area_ = 0.0;
-    std::vector<int> fan_ids_, level_index_, level_vertices_;
+    std::vector<int> fan_ids_, region_, level_index_, level_vertices_;
+    std::vector<char> in_region_;
+    std::vector<std::vector<int>> incident_;  ///< alive faces of each alive vertex
 };
 
 }  // namespace
@@ -398,6 +441,11 @@ ProgressiveMap progressive_sphere_map(const GenusZeroMesh& mesh,
         refuse("level_iterations and placement_steps must be >= 0, not " +
                std::to_string(options.level_iterations) + " and " +
                std::to_string(options.placement_steps));
+    }
+    if (!(options.relax_ratio >= 0.0) || options.relax_sweeps < 0) {
+        refuse("relax_ratio and relax_sweeps must be >= 0, not " +
+               std::to_string(options.relax_ratio) + " and " +
+               std::to_string(options.relax_sweeps));
     }
     ProgressiveMap out;
     auto t0 = Clock::now();

@@ -14,11 +14,18 @@
 //    place, plus the two on edge uv. Each of them is positive for v close enough to u inside
 //    the wedge of the two new faces, so in exact arithmetic a position that keeps the
 //    certificate always exists. v goes to the centroid of its ring if that keeps every face
-//    positive, else to a point in the wedge found by halving the distance from u; then a few
-//    descent steps of the authalic energy of v's faces (authalic_energy.h) centre it, each
-//    step refused if it would fold one. Where earlier splits have squeezed the fan so far
-//    that rounding leaves no such point, the split is undone, the level optimised as a whole
-//    (which opens squeezed regions), and the split tried again, up to three times.
+//    positive; if it does not, or leaves a face squeezed (below relax_ratio of its share of
+//    the sphere), the centre of the ring's kernel (vertex_fan.h) replaces it where that has the
+//    lower energy (on the coarse levels the centroid can fall on u itself); failing both, v
+//    goes to a point in the wedge found by halving the distance from u. Then a few descent
+//    steps of the authalic energy of v's faces (authalic_energy.h) centre it, each step refused
+//    if it would fold one. If a face of v is still squeezed, v's ring vertices and v move the
+//    same way on their own faces, each step also refused if it lowers the smallest area ratio
+//    of the faces it moves (the energy, only log^2 in that ratio, would trade one squeezed face
+//    for several better ones): a squeeze left in place compounds with every split inside it.
+//    Where earlier splits have squeezed the fan so far that rounding leaves no valid point, the
+//    split is undone, the vertices within 1, 2, then 4 rings of u moved, then the level
+//    optimised as a whole (twice), and the split tried again after each.
 // 4. Whenever the mesh has grown by `level_growth`, the whole level is optimised by the authalic
 //    descent (authalic.h), which keeps the certificate at every step; the level within one
 //    growth step of the full mesh is left to the caller's descent of the full mesh.
@@ -43,6 +50,12 @@ struct ProgressiveMapOptions {
     int level_iterations = 50;
     /// Descent steps on each vertex after it is put back.
     int placement_steps = 10;
+    /// A split whose fan keeps a face below this ratio of sphere to object area moves its ring
+    /// too: `relax_sweeps` sweeps of `placement_steps` steps on each ring vertex's own fan. A
+    /// centroid below it is also measured against the kernel's centre. 0 turns both off, and
+    /// relax_sweeps = 0 the moves of rings (in rescues too).
+    double relax_ratio = 0.2;
+    int relax_sweeps = 2;
 };
 
 struct ProgressiveMap {
@@ -51,15 +64,17 @@ struct ProgressiveMap {
     Eigen::Index base_vertices = 0;  ///< vertices of the coarsest mesh (4: a tetrahedron)
     int forced_collapses = 0;        ///< collapses made without the geometric test
     int levels = 0;                  ///< levels optimised as a whole
-    /// Levels optimised because a vertex could not be put back without folding a face (its
-    /// fan squeezed below rounding by earlier splits); the split is then tried again.
+    /// Rescue attempts for vertices that could not be put back without folding a face (their
+    /// fans squeezed below rounding by earlier splits), up to 5 per split; the split is then
+    /// tried again.
     int rescues = 0;
     int level_iterations = 0;  ///< descent iterations summed over those levels
+    int relaxed_splits = 0;    ///< splits whose ring was moved too (relax_ratio)
     double seconds_hierarchy = 0.0, seconds_refine = 0.0;
 };
 
 /// \throw InvalidArgumentError if an option is out of range
-/// \throw NumericalError if a vertex cannot be put back without folding a face even after three
+/// \throw NumericalError if a vertex cannot be put back without folding a face even after five
 /// rescues (rounding), or a level's factorization fails
 [[nodiscard]] ProgressiveMap progressive_sphere_map(const GenusZeroMesh& mesh,
                                                     const ProgressiveMapOptions& options = {});

@@ -1,0 +1,135 @@
+// Based on: Praun & Hoppe 2003 (placing a vertex inside its ring's kernel); Badoiu & Clarkson
+// 2003 (smallest enclosing ball). See vertex_fan.h; the per-face energy is authalic_face.h.
+
+#include "cald/param/vertex_fan.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "cald/core/sphere.h"
+#include "cald/param/authalic_face.h"
+
+namespace cald::param_detail {
+
+double VertexFan::value(const Eigen::Vector3d& p, Eigen::Vector3d* gradient, double area) const {
+    double e = 0.0, omega_sum = 0.0;
+    if (gradient != nullptr) gradient->setZero();
+    for (const FanFace& f : faces_) {
+        const Eigen::Vector3d b = point(f.b), c = point(f.c);
+        double omega = 0.0;
+        std::array<Eigen::Vector3d, 3> g;
+        const double ef =
+            gradient != nullptr
+                ? face_energy<true>(p, b, c, f.area, f.cot.data(), mu_, omega, g.data())
+                : face_energy<false>(p, b, c, f.area, f.cot.data(), mu_, omega, nullptr);
+        if (!std::isfinite(ef)) return std::numeric_limits<double>::infinity();
+        e += ef;
+        omega_sum += omega;
+        if (gradient != nullptr) *gradient += g[0];
+    }
+    if (std::abs(omega_sum - area) > 0.5 * std::numbers::pi) {
+        return std::numeric_limits<double>::infinity();
+    }
+    if (gradient != nullptr) *gradient -= gradient->dot(p) * p;
+    return e;
+}
+
+bool VertexFan::positive(const Eigen::Vector3d& p) const {
+    for (const FanFace& f : faces_) {
+        Eigen::Vector3d x[3];
+        x[f.slot] = p;
+        x[(f.slot + 1) % 3] = point(f.b);
+        x[(f.slot + 2) % 3] = point(f.c);
+        if (!(spherical_orientation(x[0], x[1], x[2]) > 0.0)) return false;
+    }
+    return true;
+}
+
+double VertexFan::worst_ratio(const Eigen::Vector3d& p) const {
+    double worst = std::numeric_limits<double>::infinity();
+    for (const FanFace& f : faces_) {
+        worst = std::min(worst, spherical_triangle_area(p, point(f.b), point(f.c)) / f.area);
+    }
+    return worst;
+}
+
+double VertexFan::spherical_area(const Eigen::Vector3d& p) const {
+    double area = 0.0;
+    for (const FanFace& f : faces_) area += spherical_triangle_area(p, point(f.b), point(f.c));
+    return area;
+}
+
+Eigen::Vector3d VertexFan::kernel_centre() const {
+    std::vector<Eigen::Vector3d> normals;
+    normals.reserve(faces_.size());
+    for (const FanFace& f : faces_) {
+        const Eigen::Vector3d n = point(f.b).cross(point(f.c));
+        if (n.norm() > 0.0) normals.push_back(n.normalized());
+    }
+    if (normals.empty()) return Eigen::Vector3d::Zero();
+    // Badoiu-Clarkson: step towards the farthest normal by 1 / (k + 1); within a relative
+    // 1 / sqrt(k) of the smallest ball after k steps, which is deep enough for a start.
+    Eigen::Vector3d centre = normals.front();
+    constexpr int steps = 256;
+    for (int k = 1; k <= steps; ++k) {
+        std::size_t far = 0;
+        double far_distance = -1.0;
+        for (std::size_t i = 0; i < normals.size(); ++i) {
+            const double d = (normals[i] - centre).squaredNorm();
+            if (d > far_distance) {
+                far_distance = d;
+                far = i;
+            }
+        }
+        centre += (normals[far] - centre) / static_cast<double>(k + 1);
+    }
+    return centre.norm() > 0.0 ? Eigen::Vector3d(centre.normalized()) : Eigen::Vector3d::Zero();
+}
+
+Eigen::Vector3d VertexFan::descend(Eigen::Vector3d p, double area, int steps,
+                                   bool keep_worst) const {
+    if (faces_.empty() || !positive(p)) return p;
+    Eigen::Vector3d g;
+    double e = value(p, &g, area);
+    if (!std::isfinite(e)) return p;
+    double worst = keep_worst ? worst_ratio(p) : 0.0;
+    for (int step = 0; step < steps; ++step) {
+        const double gn = g.norm();
+        if (!(gn > 0.0)) break;
+        // The first trial moves p by half the fan's mean radius: a point put in beside a
+        // neighbour must be able to leave it in one step. Folding trials are infinite and
+        // halved.
+        double radius = 0.0;
+        for (const FanFace& f : faces_) radius += (point(f.b) - p).norm();
+        double t = 0.5 * radius / static_cast<double>(faces_.size()) / gn;
+        bool moved = false;
+        // Plain decrease rather than Armijo's: next to a nearly flat face the barrier's
+        // gradient is so large (1e31 was seen) that the linear model asks for more decrease
+        // than the energy has, and only a step below the face's height, 60 halvings down,
+        // would pass.
+        // With keep_worst, the first trial that lowers the energy but also the worst ratio
+        // ends the descent: along -g that face only shrinks, at any shorter step too.
+        bool lowers_worst = false;
+        for (int halving = 0; halving < 80; ++halving, t *= 0.5) {
+            const Eigen::Vector3d q = (p - t * g).normalized();
+            const double eq = value(q, nullptr, area);
+            if (!(eq < e) || !positive(q)) continue;
+            const double worst_q = keep_worst ? worst_ratio(q) : 0.0;
+            if (worst_q < worst) {
+                lowers_worst = true;
+                break;
+            }
+            e = value(q, &g, area);
+            p = q;
+            worst = worst_q;
+            moved = true;
+            break;
+        }
+        if (!moved || lowers_worst) break;
+    }
+    return p;
+}
+
+}  // namespace cald::param_detail
