@@ -173,6 +173,17 @@ void add_map_command(CLI::App& app, Action& action) {
     cmd->add_flag(
         "--no-rotations", [&c](std::int64_t) { c.initial.rotations = false; },
         "Initial map: skip steps 3-4 of Algorithm 1");
+    std::map<std::string, InitialChoice> choices;
+    for (const InitialChoice k :
+         {InitialChoice::area, InitialChoice::length, InitialChoice::first}) {
+        choices.emplace(to_string(k), k);
+    }
+    cmd->add_option("--initial-choice", c.initial.choice,
+                    "Initial map: which of Algorithm 1's three maps to keep. area (paper): the "
+                    "least Ca; length: the least Cs; first: the map of step 2, as the original "
+                    "implementation does")
+        ->transform(CLI::CheckedTransformer(choices, CLI::ignore_case))
+        ->default_str("area");
     cmd->add_flag(
         "--no-fold-guard", [&c](std::int64_t) { c.global_fold_guard = false; },
         "Take every global step even if it folds triangles (as the paper does); "

@@ -159,7 +159,8 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
             j["initial_map"] = {{"chosen_name", "progressive"},
                                 {"levels", a.start_levels},
                                 {"level_iterations", a.start_level_iterations},
-                                {"rescues", a.start_rescues}};
+                                {"rescues", a.start_rescues},
+                                {"relaxed_splits", a.start_relaxed_splits}};
         } else {
             j["initial_map"] = {{"chosen_name", "tutte_" + a.start_projection},
                                 {"puncture_vertex", a.puncture},
@@ -207,6 +208,8 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
         {"chosen_name", std::array{"latitude_longitude", "rotated_x",
                                    "rotated_y"}[static_cast<std::size_t>(result.initial.chosen)]},
         {"area_distortion", result.initial.area_distortion},
+        {"length_distortion", result.initial.length_distortion},
+        {"first_choice", result.first_initial_choice},
         {"north_pole", result.initial.north_pole},
         {"south_pole", result.initial.south_pole},
         {"date_line_vertices", result.initial.date_line_vertices}};
@@ -220,7 +223,9 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
                    {"global_steps_shortened", result.global_steps_shortened},
                    {"global_steps_skipped", result.global_steps_skipped},
                    {"flips_untangled", result.untangled_flips},
-                   {"regions_reembedded", result.untangle_regions}};
+                   {"regions_reembedded", result.untangle_regions},
+                   {"kernel_moves", result.kernel_moves},
+                   {"initial_restarts", result.initial_restarts}};
     nlohmann::ordered_json history = nlohmann::ordered_json::array();
     for (const CaldIteration& it : result.history) {
         history.push_back({{"iteration", it.iteration},
@@ -244,6 +249,8 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
                     {"grid", o.global.grid},
                     {"cf_grid", o.cf_grid},
                     {"global_fold_guard", o.global_fold_guard},
+                    {"initial_rotations", o.initial.rotations},
+                    {"initial_choice", to_string(o.initial.choice)},
                     {"max_edge", o.max_edge},
                     {"min_vertices", o.min_vertices}};
     return j;

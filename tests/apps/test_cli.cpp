@@ -242,6 +242,42 @@ TEST(CliTest, MapAblationsRun) {
               1);
 }
 
+TEST(CliTest, InitialChoiceOfTheCaldMapIsAnOptionInTheReport) {
+    const test::TempDir dir;
+    write_mesh(dir / "e.off", ellipsoid({3.0, 1.0, 0.7}, 2));
+    for (const std::string choice : {"area", "length", "first"}) {
+        const Outcome r =
+            cald("map -q --method cald --init-only --initial-choice " + choice + " " +
+                 quote((dir / "e.off").string()) + " -o " + quote((dir / "s.off").string()) +
+                 " --report " + quote((dir / "r.json").string()));
+        ASSERT_EQ(r.code, 0) << choice << r.err;
+        const auto j = nlohmann::json::parse(slurp(dir / "r.json"));
+        EXPECT_EQ(j.at("options").at("initial_choice"), choice);
+        const auto& init = j.at("initial_map");
+        const auto chosen = init.at("chosen").get<std::size_t>();
+        const auto ca = init.at("area_distortion").get<std::vector<double>>();
+        const auto cs = init.at("length_distortion").get<std::vector<double>>();
+        ASSERT_EQ(ca.size(), 3u);
+        ASSERT_EQ(cs.size(), 3u);
+        if (choice == "first") {
+            EXPECT_EQ(chosen, 0u);
+        }
+        for (std::size_t k = 0; k < 3; ++k) {
+            if (choice == "area") {
+                EXPECT_LE(ca[chosen], ca[k]);
+            } else if (choice == "length") {
+                EXPECT_LE(cs[chosen], cs[k]);
+            }
+        }
+    }
+    const Outcome bad =
+        cald("map -q --method cald --initial-choice best " + quote((dir / "e.off").string()) +
+             " -o " + quote((dir / "t.off").string()));
+    EXPECT_EQ(bad.code, 1);
+    EXPECT_NE(bad.err.find("length"), std::string::npos) << bad.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "t.off"));
+}
+
 // An elongated, asymmetric closed surface built in code: what `cald shape` is for.
 TriMesh bumpy_ellipsoid() {
     TriMesh m = ellipsoid({1.8, 1.2, 1.0}, 3);

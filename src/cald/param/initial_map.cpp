@@ -226,4 +226,16 @@ InitialMap initial_map(const GenusZeroMesh& mesh, const InitialMapOptions& optio
     return result;
 }
 
+const char* to_string(InitialChoice choice) {
+    switch (choice) {
+        case InitialChoice::area:
+            return "area";
+        case InitialChoice::length:
+            return "length";
+        case InitialChoice::first:
+            return "first";
+    }
+    return "unknown";
+}
+
 }  // namespace cald

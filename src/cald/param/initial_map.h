@@ -21,6 +21,9 @@ enum class InitialChoice {
     first,   ///< always the map of step 2, as the original implementation does
 };
 
+/// "area", "length" or "first".
+[[nodiscard]] const char* to_string(InitialChoice choice);
+
 struct InitialMapOptions {
     /// Steps 3 and 4 of Algorithm 1 (recompute longitude in frames turned about x, then y).
     bool rotations = true;
