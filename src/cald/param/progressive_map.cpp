@@ -279,8 +279,9 @@ class Refiner {
         const double level_area = level_area_ + area_after - area_before;
         scale_fan(level_area, fan_area);
 
-        // A valid start: the fan's centroid if it is one, else a point near u inside the wedge of
-        // the two new faces, moved closer to u until every face is positive.
+        // A valid start: the fan's centroid if it is one (or the kernel's centre, below), else a
+        // point near u inside the wedge of the two new faces, moved closer to u until every face
+        // is positive.
         Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
         for (const FanFace& ff : fan) centroid += point(ff.b) + point(ff.c);
         Eigen::Vector3d p = centroid.normalized();
@@ -383,13 +384,10 @@ class Refiner {
     void relax(int w) {
         std::vector<FanFace>& fan = fan_.faces();
         fan.clear();
-        double fan_area = 0.0;
-        for (const int f : incident_[static_cast<std::size_t>(w)]) {
-            fan.push_back(fan_face(f, w));
-            fan_area += spherical_triangle_area(point(w), point(fan.back().b), point(fan.back().c));
-        }
-        scale_fan(level_area_, fan_area);
+        for (const int f : incident_[static_cast<std::size_t>(w)]) fan.push_back(fan_face(f, w));
         Eigen::Vector3d p = point(w);
+        const double fan_area = fan_.spherical_area(p);
+        scale_fan(level_area_, fan_area);
         double e = fan_.value(p, nullptr, fan_area);
         const double worst = fan_.worst_ratio(p);
         if (worst < options_.relax_ratio) better_start(p, e, fan_area, worst);
