@@ -15,6 +15,7 @@
 #include "cald/io/mesh_io.h"
 #include "cald/param/authalic.h"
 #include "cald/param/authalic_energy.h"
+#include "cald/param/authalic_face.h"
 #include "cald/param/bijectivity.h"
 #include "cald/param/metrics.h"
 #include "cald/param/progressive_map.h"
@@ -172,6 +173,62 @@ TEST(AuthalicEnergyTest, IsInfiniteForAFoldedMapAndZeroForTheIdentityOfASphere) 
     EXPECT_LT(energy.value(p), 1e-3);
     p.row(s.F(0, 0)) = -p.row(s.F(0, 0));
     EXPECT_EQ(energy.value(p), std::numeric_limits<double>::infinity());
+}
+
+namespace {
+
+/// The face (x, y, c) with c lifted by `lift` off the great circle z = 0, opposite x: its chord
+/// plane passes at about lift / 2 from the centre.
+struct GreatCircleFace {
+    explicit GreatCircleFace(double lift) : c(Eigen::Vector3d(-1.0, 0.0, lift).normalized()) {}
+    Eigen::Vector3d a = Eigen::Vector3d::UnitX(), b = Eigen::Vector3d::UnitY(), c;
+    [[nodiscard]] double plane() const {
+        const Eigen::Vector3d n = (b - a).cross(c - a);
+        return a.dot(n) / n.norm();
+    }
+    double energy(Eigen::Vector3d* g = nullptr) const {
+        const double cot[3] = {0.5, 0.5, 0.5};
+        double omega = 0.0;
+        return g != nullptr
+                   ? param_detail::face_energy<true>(a, b, c, 0.5, cot, 0.01, omega, g)
+                   : param_detail::face_energy<false>(a, b, c, 0.5, cot, 0.01, omega, nullptr);
+    }
+};
+
+}  // namespace
+
+TEST(AuthalicEnergyTest, AFaceOnAGreatCircleIsRefusedAndOneNearItIsPushedAway) {
+    // Positive to the certificate, but its corners are on one great circle to 1e-12, two of
+    // them antipodal: its solid angle is rounding.
+    const GreatCircleFace flat(1e-12);
+    EXPECT_GT(spherical_orientation(flat.a, flat.b, flat.c), 0.0);
+    EXPECT_LT(flat.plane(), param_detail::kMinChordPlaneDistance);
+    EXPECT_EQ(flat.energy(), std::numeric_limits<double>::infinity());
+    // Nearer the great circle, higher: the barrier pushes the corners apart.
+    const GreatCircleFace near(0.01), nearer(0.004);
+    EXPECT_LT(near.plane(), param_detail::kBarrierPlaneDistance);
+    EXPECT_GT(nearer.energy(), near.energy() + 10.0);
+    // Its gradient matches finite differences along the sphere, at every corner.
+    GreatCircleFace f(0.04);
+    ASSERT_LT(f.plane(), param_detail::kBarrierPlaneDistance);
+    Eigen::Vector3d g[3];
+    (void)f.energy(g);
+    std::mt19937 rng(5);
+    std::normal_distribution<double> normal;
+    for (int corner = 0; corner < 3; ++corner) {
+        Eigen::Vector3d* p = corner == 0 ? &f.a : corner == 1 ? &f.b : &f.c;
+        const Eigen::Vector3d x = *p;
+        Eigen::Vector3d t(normal(rng), normal(rng), normal(rng));
+        t -= t.dot(x) * x;
+        const double h = 1e-7;
+        *p = (x + h * t).normalized();
+        const double plus = f.energy();
+        *p = (x - h * t).normalized();
+        const double minus = f.energy();
+        *p = x;
+        const double numeric = (plus - minus) / (2.0 * h);
+        EXPECT_NEAR(g[corner].dot(t), numeric, 1e-5 * (std::abs(numeric) + 1.0)) << corner;
+    }
 }
 
 TEST(AuthalicMapTest, BananaComesOutNearlyAreaPreservingAndCertified) {

@@ -126,12 +126,14 @@ TEST(ProgressiveMapTest, MovingTheRingsOfSqueezedSplitsOpensTheWorstFace) {
 }
 
 TEST(ProgressiveMapTest, ASplitThatNothingMayOpenIsAnErrorThatNamesTheVertex) {
-    // The kernel's centre puts vertices in, but neither their rings nor the levels may move:
-    // a spike's fan squeezes shut, the five rescues can do nothing, and the error says so.
+    // The kernel's centre puts vertices in, but neither they nor their rings nor the levels
+    // may move: a spike's fan squeezes shut, the five rescues can do nothing, and the error
+    // says so.
     const GenusZeroMesh mesh(test::hedgehog());
     ProgressiveMapOptions o;
     o.level_iterations = 0;
     o.relax_sweeps = 0;
+    o.placement_steps = 0;
     try {
         (void)progressive_sphere_map(mesh, o);
         FAIL() << "expected NumericalError";

@@ -166,7 +166,11 @@ void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
     std::deque<std::pair<Vertices, Vertices>> pairs;  // (s, y)
     std::deque<double> rho;
     result.history.push_back({0, e, 0.0});
-    for (int it = 1; it <= options.max_iterations; ++it) {
+    // A certified start can still hold a face whose corners are (nearly) on one great circle,
+    // which the energy does not admit (authalic_face.h): it is returned as it is, unimproved.
+    // The progressive start never makes one.
+    const int iterations = std::isfinite(e) ? options.max_iterations : 0;
+    for (int it = 1; it <= iterations; ++it) {
         // Two-loop recursion with H0 = gamma P^-1.
         Vertices q = g;
         std::vector<double> alpha(pairs.size());

@@ -10,11 +10,26 @@
 
 namespace cald::param_detail {
 
-/// (A + omega) / 2 log^2(omega / A) + mu A (Q / S - 2) for the spherical triangle (a, b, c),
+/// det / |n|, with det = a . (b x c) and n the chord triangle's normal, is the distance from the
+/// sphere's centre to the chord triangle's plane: the cosine of the angular radius of the face's
+/// circumscribed cap. Near zero the three corners are (nearly) on one great circle, two of them
+/// (nearly) antipodal: the solid angle is then atan2 of two numbers near zero, decided by
+/// rounding, the orientation turns under any move of a corner, and no vertex split can enter the
+/// fan round such a face (colin27 label 110 once had one at 5e-13, reached through sliver faces
+/// whose MIPS term does not mind a half-great-circle edge). So the energy grows without bound
+/// below kBarrierPlaneDistance, and is infinite at kMinChordPlaneDistance, far above rounding.
+/// Faces of maps of more than a handful of vertices are far from it: the regular tetrahedron's
+/// are at 1/3.
+inline constexpr double kMinChordPlaneDistance = 1e-9;
+inline constexpr double kBarrierPlaneDistance = 0.05;
+
+/// (A + omega) / 2 log^2(omega / A) + mu A (Q / S - 2) + A max(0, h0 / h - 1)^2, with h = det / |n|
+/// and h0 = kBarrierPlaneDistance (above), for the spherical triangle (a, b, c),
 /// whose object triangle has area `area` (scaled to total 4 pi) and corner cotangents `cot` at
 /// (a, b, c). Returns +infinity, and leaves `omega` 0, if the triangle is not positively
-/// oriented. With WithGradient, gradient[0..2] get the derivatives in a, b and c (in R^3, not
-/// projected onto the sphere).
+/// oriented with its chord plane at least kMinChordPlaneDistance from the centre. With
+/// WithGradient, gradient[0..2] get the derivatives in a, b and c (in R^3, not projected onto the
+/// sphere).
 template <bool WithGradient>
 inline double face_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                           const Eigen::Vector3d& c, double area, const double* cot, double mu,
@@ -22,7 +37,8 @@ inline double face_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
     const Eigen::Vector3d ab = b - a, ac = c - a, bc = c - b;
     const Eigen::Vector3d n = ab.cross(ac);  // chord normal, |n| = 2 S
     const double det = a.dot(n);             // a . (b x c) without cancellation
-    if (!(det > 0.0)) {
+    const double norm_n = n.norm();
+    if (!(det > kMinChordPlaneDistance * norm_n)) {
         omega = 0.0;
         return std::numeric_limits<double>::infinity();
     }
@@ -30,7 +46,6 @@ inline double face_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
     omega = solid_angle(det, denom);
     const double A = area;
     const double log_ratio = std::log(omega / A);
-    const double norm_n = n.norm();
     const double S = 0.5 * norm_n;
     const double Q =
         0.5 * (cot[0] * bc.squaredNorm() + cot[1] * ac.squaredNorm() + cot[2] * ab.squaredNorm());
@@ -39,7 +54,10 @@ inline double face_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
     // alone, a region that the map inflates (little object, much sphere) costs almost nothing,
     // and Ca (eq. 3, sphere-area weights) stays high while Ca_obj is 1.02.
     const double weight = 0.5 * (A + omega);
-    const double energy = weight * log_ratio * log_ratio + A * mu * (mips - 2.0);
+    double energy = weight * log_ratio * log_ratio + A * mu * (mips - 2.0);
+    const double plane = det / norm_n;
+    const double excess = plane < kBarrierPlaneDistance ? kBarrierPlaneDistance / plane - 1.0 : 0.0;
+    energy += A * excess * excess;
     if constexpr (WithGradient) {
         // d omega = 2 (denom d det - det d denom) / (det^2 + denom^2), with
         // d det / d a = b x c and d denom / d a = b + c (and cyclically).
@@ -61,6 +79,15 @@ inline double face_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
         gradient[0] = d_omega * ga + d_mips * (qa - mips * sa);
         gradient[1] = d_omega * gb + d_mips * (qb - mips * sb);
         gradient[2] = d_omega * gc + d_mips * (qc - mips * sc);
+        if (excess > 0.0) {
+            // d h = d det / |n| - h d|n| / |n|, with d|n| = 2 dS and d det / d a = b x c (and
+            // cyclically).
+            const double d_plane = -2.0 * A * excess * kBarrierPlaneDistance / (plane * plane);
+            const double inv = 1.0 / norm_n;
+            gradient[0] += d_plane * inv * (b.cross(c) - 2.0 * plane * sa);
+            gradient[1] += d_plane * inv * (c.cross(a) - 2.0 * plane * sb);
+            gradient[2] += d_plane * inv * (a.cross(b) - 2.0 * plane * sc);
+        }
     }
     return energy;
 }
