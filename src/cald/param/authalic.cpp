@@ -163,8 +163,15 @@ void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
     const auto precondition = [&](const Vertices& v) -> Vertices {
         return metric.solve(Eigen::MatrixXd(v));
     };
-    std::deque<std::pair<Vertices, Vertices>> pairs;  // (s, y)
-    std::deque<double> rho;
+    // One solve per iteration: the metric's inverse is linear, so P^-1 of the two-loop's q is
+    // P^-1 g minus the pairs' multiples of P^-1 y, and P^-1 y is the difference of the P^-1 g
+    // of the pair's two iterates.
+    Vertices pg = precondition(g);
+    struct Pair {
+        Vertices s, y, py;  // step, gradient change, P^-1 of the gradient change
+        double rho;         // 1 / s.y
+    };
+    std::deque<Pair> pairs;
     result.history.push_back({0, e, 0.0});
     // A certified start can still hold a face whose corners are (nearly) on one great circle,
     // which the energy does not admit (authalic_face.h): it is returned as it is, unimproved.
@@ -173,20 +180,20 @@ void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
     for (int it = 1; it <= iterations; ++it) {
         // Two-loop recursion with H0 = gamma P^-1.
         Vertices q = g;
+        Vertices r = pg;
         std::vector<double> alpha(pairs.size());
         for (std::size_t j = pairs.size(); j-- > 0;) {
-            alpha[j] = rho[j] * dot(pairs[j].first, q);
-            q -= alpha[j] * pairs[j].second;
+            alpha[j] = pairs[j].rho * dot(pairs[j].s, q);
+            q -= alpha[j] * pairs[j].y;
+            r -= alpha[j] * pairs[j].py;
         }
-        Vertices r = precondition(q);
         if (!pairs.empty()) {
-            const Vertices& y = pairs.back().second;
-            const double gamma = dot(pairs.back().first, y) / dot(y, precondition(y));
-            r *= gamma;
+            const Pair& last = pairs.back();
+            r *= dot(last.s, last.y) / dot(last.y, last.py);
         }
         for (std::size_t j = 0; j < pairs.size(); ++j) {
-            const double beta = rho[j] * dot(pairs[j].second, r);
-            r += (alpha[j] - beta) * pairs[j].first;
+            const double beta = pairs[j].rho * dot(pairs[j].y, r);
+            r += (alpha[j] - beta) * pairs[j].s;
         }
         Vertices d = -r;
         project_to_tangent(x, d);
@@ -194,20 +201,21 @@ void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
         if (!(slope < 0.0)) {
             ++result.restarts;
             pairs.clear();
-            rho.clear();
-            d = -precondition(g);
+            d = -pg;
             project_to_tangent(x, d);
             slope = dot(g, d);
             if (!(slope < 0.0)) break;  // no descent direction: a critical point
         }
         const double largest = d.rowwise().norm().maxCoeff();
         double step = std::min(1.0, options.max_step / largest);
-        Vertices trial;
+        // The trial's gradient is computed with its energy: nearly every first trial is
+        // accepted, so evaluating the energy alone first would cost a second pass.
+        Vertices trial, g_new;
         double e_trial = 0.0;
         bool accepted = false;
         for (int halving = 0; halving < 40; ++halving, step *= 0.5) {
             trial = retract(x, d, step);
-            e_trial = energy.value(trial);
+            e_trial = energy.value_and_gradient(trial, g_new);
             if (!std::isfinite(e_trial)) {
                 ++result.folding_steps_refused;
                 continue;
@@ -218,19 +226,15 @@ void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
             }
         }
         if (!accepted) break;  // the line search found no decrease: converged to rounding
-        Vertices g_new;
-        e_trial = energy.value_and_gradient(trial, g_new);
+        Vertices pg_new = precondition(g_new);
         Vertices s = trial - x;
         Vertices y = g_new - g;
         const double sy = dot(s, y);
         if (sy > 1e-300) {
-            pairs.emplace_back(std::move(s), std::move(y));
-            rho.push_back(1.0 / sy);
-            if (static_cast<int>(pairs.size()) > options.memory) {
-                pairs.pop_front();
-                rho.pop_front();
-            }
+            pairs.push_back({std::move(s), std::move(y), pg_new - pg, 1.0 / sy});
+            if (static_cast<int>(pairs.size()) > options.memory) pairs.pop_front();
         }
+        pg = std::move(pg_new);
         x = std::move(trial);
         g = std::move(g_new);
         e = e_trial;
