@@ -54,8 +54,10 @@ struct AuthalicOptions {
     int max_iterations = 5000;
     /// Stop when the energy has fallen by less than this fraction over `window` iterations and
     /// the area is nearly preserved (mean log^2 area ratio below 0.01); a fall below 1e-6 of
-    /// the energy stops the descent in any case.
-    double tolerance = 1e-3;
+    /// the energy stops the descent in any case. On the 50 shared meshes up to 15k vertices,
+    /// 1e-3 instead takes 39% more iterations (22,993 against 16,560) for a median 0.18%
+    /// lower Cs (at most 6.6%, cheburashka) and Ca lower by a median 0.001 (at most 0.008).
+    double tolerance = 3e-3;
     int window = 10;
     int memory = 8;  ///< L-BFGS pairs kept
     /// Largest move of a point in one step, radians (a trust cap on the first steps).
