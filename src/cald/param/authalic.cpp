@@ -143,7 +143,6 @@ void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
              AuthalicResult& result, const std::string& function) {
     auto t0 = Clock::now();
     const AuthalicEnergy energy(object, options.shape_weight);
-    const AuthalicEnergy area_only(object, 0.0);
     // Simplicial rather than supernodal: the descent solves with the factor once or twice per
     // iteration, hundreds of times, and the simplicial solve needs no BLAS. Measured with
     // Debian's reference BLAS: solves 2-3x faster (16k to 1M vertices), the factorisation
@@ -179,13 +178,15 @@ void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
     const int iterations = std::isfinite(e) ? options.max_iterations : 0;
     for (int it = 1; it <= iterations; ++it) {
         // Two-loop recursion with H0 = gamma P^-1.
-        Vertices q = g;
         Vertices r = pg;
         std::vector<double> alpha(pairs.size());
-        for (std::size_t j = pairs.size(); j-- > 0;) {
-            alpha[j] = pairs[j].rho * dot(pairs[j].s, q);
-            q -= alpha[j] * pairs[j].y;
-            r -= alpha[j] * pairs[j].py;
+        {
+            Vertices q = g;  // gone before the line search's points and gradients come
+            for (std::size_t j = pairs.size(); j-- > 0;) {
+                alpha[j] = pairs[j].rho * dot(pairs[j].s, q);
+                q -= alpha[j] * pairs[j].y;
+                r -= alpha[j] * pairs[j].py;
+            }
         }
         if (!pairs.empty()) {
             const Pair& last = pairs.back();
@@ -195,7 +196,8 @@ void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
             const double beta = pairs[j].rho * dot(pairs[j].y, r);
             r += (alpha[j] - beta) * pairs[j].s;
         }
-        Vertices d = -r;
+        Vertices d = std::move(r);
+        d = -d;
         project_to_tangent(x, d);
         double slope = dot(g, d);
         if (!(slope < 0.0)) {
@@ -231,8 +233,13 @@ void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
         Vertices y = g_new - g;
         const double sy = dot(s, y);
         if (sy > 1e-300) {
-            pairs.push_back({std::move(s), std::move(y), pg_new - pg, 1.0 / sy});
-            if (static_cast<int>(pairs.size()) > options.memory) pairs.pop_front();
+            // The oldest pair goes before the new one comes: at 1M vertices a pair is 72 MB.
+            if (static_cast<int>(pairs.size()) >= options.memory && !pairs.empty()) {
+                pairs.pop_front();
+            }
+            if (options.memory > 0) {
+                pairs.push_back({std::move(s), std::move(y), pg_new - pg, 1.0 / sy});
+            }
         }
         pg = std::move(pg_new);
         x = std::move(trial);
@@ -251,7 +258,7 @@ void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
             const double fall = before - e;
             if (fall <= 1e-6 * std::abs(e) ||
                 (fall <= options.tolerance * std::abs(e) &&
-                 area_only.value(x) <= 0.01 * 4.0 * std::numbers::pi)) {
+                 energy.area_value(x) <= 0.01 * 4.0 * std::numbers::pi)) {
                 result.converged = true;
                 break;
             }

@@ -4,6 +4,7 @@
 #include "cald/param/authalic_energy.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -23,12 +24,16 @@ AuthalicEnergy::AuthalicEnergy(const TriMesh& object, double shape_weight)
 }
 
 double AuthalicEnergy::value(const Vertices& points) const {
-    return evaluate<false>(points, nullptr);
+    return evaluate<false>(points, nullptr, shape_weight_);
+}
+
+double AuthalicEnergy::area_value(const Vertices& points) const {
+    return evaluate<false>(points, nullptr, 0.0);
 }
 
 double AuthalicEnergy::value_and_gradient(const Vertices& points, Vertices& gradient) const {
     gradient.setZero(points.rows(), 3);
-    const double e = evaluate<true>(points, &gradient);
+    const double e = evaluate<true>(points, &gradient, shape_weight_);
     if (!std::isfinite(e)) return e;
     for (Eigen::Index i = 0; i < points.rows(); ++i) {
         const Eigen::RowVector3d x = points.row(i);
@@ -38,49 +43,60 @@ double AuthalicEnergy::value_and_gradient(const Vertices& points, Vertices& grad
 }
 
 template <bool WithGradient>
-double AuthalicEnergy::evaluate(const Vertices& points, Vertices* gradient) const {
+double AuthalicEnergy::evaluate(const Vertices& points, Vertices* gradient,
+                                double shape_weight) const {
     constexpr double infinity = std::numeric_limits<double>::infinity();
     const Eigen::Index nf = faces_.rows();
-    // Each face's terms go to their own slots, in parallel; the sums and the gather to the
-    // vertices run in face order afterwards, so the result is the same for any thread count.
-    Eigen::VectorXd energy(nf), omega(nf);
+    // The faces go in chunks: each chunk's terms go to their own slots, in parallel; then the
+    // chunk's sums and its gather to the vertices run in face order, so the result is the same
+    // for any thread count, and the slots take a chunk's memory rather than the mesh's (at 2M
+    // faces the gradient's slots for all faces were 144 MB).
+    constexpr Eigen::Index chunk = 1 << 15;
+    const Eigen::Index slots = std::min(nf, chunk);
+    Eigen::VectorXd energy(slots), omega(slots);
     Eigen::Matrix<double, Eigen::Dynamic, 9> corner;
-    if constexpr (WithGradient) corner.resize(nf, 9);
-    int folded = 0;
-#pragma omp parallel for schedule(static) reduction(+ : folded)
-    for (Eigen::Index f = 0; f < nf; ++f) {
-        const Eigen::Vector3d a = points.row(faces_(f, 0)).transpose();
-        const Eigen::Vector3d b = points.row(faces_(f, 1)).transpose();
-        const Eigen::Vector3d c = points.row(faces_(f, 2)).transpose();
-        const double cot[3] = {cot_(f, 0), cot_(f, 1), cot_(f, 2)};
-        Eigen::Vector3d g[3];
-        const double e = param_detail::face_energy<WithGradient>(a, b, c, area_(f), cot,
-                                                                 shape_weight_, omega(f), g);
-        if (!std::isfinite(e)) {
-            ++folded;
-            energy(f) = 0.0;
-            continue;
-        }
-        energy(f) = e;
-        if constexpr (WithGradient) {
-            corner.block<1, 3>(f, 0) = g[0].transpose();
-            corner.block<1, 3>(f, 3) = g[1].transpose();
-            corner.block<1, 3>(f, 6) = g[2].transpose();
-        }
-    }
-    if (folded > 0) return infinity;
+    if constexpr (WithGradient) corner.resize(slots, 9);
     double total_energy = 0.0, total_area = 0.0;
-    for (Eigen::Index f = 0; f < nf; ++f) {
-        total_energy += energy(f);
-        total_area += omega(f);
+    for (Eigen::Index begin = 0; begin < nf; begin += chunk) {
+        const Eigen::Index end = std::min(nf, begin + chunk);
+        int folded = 0;
+#pragma omp parallel for schedule(static) reduction(+ : folded)
+        for (Eigen::Index f = begin; f < end; ++f) {
+            const Eigen::Index i = f - begin;
+            const Eigen::Vector3d a = points.row(faces_(f, 0)).transpose();
+            const Eigen::Vector3d b = points.row(faces_(f, 1)).transpose();
+            const Eigen::Vector3d c = points.row(faces_(f, 2)).transpose();
+            const double cot[3] = {cot_(f, 0), cot_(f, 1), cot_(f, 2)};
+            Eigen::Vector3d g[3];
+            const double e = param_detail::face_energy<WithGradient>(a, b, c, area_(f), cot,
+                                                                     shape_weight, omega(i), g);
+            if (!std::isfinite(e)) {
+                ++folded;
+                energy(i) = 0.0;
+                continue;
+            }
+            energy(i) = e;
+            if constexpr (WithGradient) {
+                corner.block<1, 3>(i, 0) = g[0].transpose();
+                corner.block<1, 3>(i, 3) = g[1].transpose();
+                corner.block<1, 3>(i, 6) = g[2].transpose();
+            }
+        }
+        if (folded > 0) return infinity;
+        for (Eigen::Index f = begin; f < end; ++f) {
+            total_energy += energy(f - begin);
+            total_area += omega(f - begin);
+        }
+        if constexpr (WithGradient) {
+            for (Eigen::Index f = begin; f < end; ++f) {
+                for (int k = 0; k < 3; ++k) {
+                    gradient->row(faces_(f, k)) += corner.block<1, 3>(f - begin, 3 * k);
+                }
+            }
+        }
     }
     // Every face positive and the area 4 pi: a covering of degree one (bijectivity.h).
     if (std::abs(total_area - 4.0 * std::numbers::pi) > std::numbers::pi) return infinity;
-    if constexpr (WithGradient) {
-        for (Eigen::Index f = 0; f < nf; ++f) {
-            for (int k = 0; k < 3; ++k) gradient->row(faces_(f, k)) += corner.block<1, 3>(f, 3 * k);
-        }
-    }
     return total_energy;
 }
 

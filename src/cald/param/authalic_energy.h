@@ -34,6 +34,9 @@ class AuthalicEnergy {
     /// E and its gradient, projected onto the tangent plane of each point.
     double value_and_gradient(const Vertices& points, Vertices& gradient) const;
 
+    /// E with shape weight 0: the area term alone (a stop test's measure of area distortion).
+    [[nodiscard]] double area_value(const Vertices& points) const;
+
     [[nodiscard]] const Faces& faces() const { return faces_; }
 
     /// Object triangle areas, scaled to total 4 pi.
@@ -41,7 +44,7 @@ class AuthalicEnergy {
 
   private:
     template <bool WithGradient>
-    double evaluate(const Vertices& points, Vertices* gradient) const;
+    double evaluate(const Vertices& points, Vertices* gradient, double shape_weight) const;
 
     Faces faces_;
     Eigen::VectorXd area_;
