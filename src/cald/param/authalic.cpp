@@ -148,6 +148,15 @@ void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
     // Debian's reference BLAS: solves 2-3x faster (16k to 1M vertices), the factorisation
     // 1.4x slower at 1M and faster below 20k; whole maps 1.7x faster on the shared meshes.
     Eigen::CholmodSimplicialLLT<Eigen::SparseMatrix<double>> metric;
+    // CHOLMOD's default ordering tries AMD, then METIS where AMD fills in much, and keeps the
+    // better. On large meshes nested dissection wins, and the AMD attempt is wasted: at 256k
+    // vertices (a subdivided hippocampus) its factorisation took 5.1 s, with CHOLMOD's nested
+    // dissection alone 3.7 s (13.6M entries in the factor against AMD's 22.8M). Below, AMD's
+    // cheaper analysis can win (peer_brain, 48k: 0.19 s against 0.41 s).
+    if (object.num_vertices() >= 200000) {
+        metric.cholmod().nmethods = 1;
+        metric.cholmod().method[0].ordering = CHOLMOD_NESDIS;
+    }
     metric.compute(sobolev_metric(object, energy.object_areas(), options.preconditioner_shift));
     if (metric.info() != Eigen::Success) {
         throw NumericalError(function + ": the Sobolev metric of the " +
