@@ -174,8 +174,10 @@ TEST(CliSurface, ShapeAcceptsALabelMap) {
 TEST(CliSurfaceRealData, SpongeLikeThalamicLabelsMapOneToOne) {
     // Three colin27 labels with hundreds of components and handles: their repaired surfaces
     // are sponge-like, and the progressive start once could not put a vertex back on them
-    // (its ring's centroid fell on a vertex of the ring at 8 vertices, and the squeeze grew).
-    // The start is what is tested: the descent after it is cut short.
+    // (its ring's centroid fell on a vertex of the ring at 8 vertices, and the squeeze grew;
+    // later, on 110, a face with its corners on one great circle). The start is what is tested
+    // on 24 and 110: their descent is cut short. On 109 the descent runs to its end: it
+    // stalled at Ca 19 until the energy kept faces off great circles.
     const auto root = test::shared_data();
     if (!root) GTEST_SKIP() << "shared test data not found";
     const auto labels = *root / "volumes/colin27_histthal_labels_1mm.nii.gz";
@@ -189,13 +191,15 @@ TEST(CliSurfaceRealData, SpongeLikeThalamicLabelsMapOneToOne) {
                      " --target-vertices 1500 --quiet -o " + quote(surface));
         ASSERT_EQ(s.code, 0) << s.out << s.err;
         const auto report = dir / "map.json";
+        const std::string cut = label == 109 ? "" : " --max-iterations 100";
         const test::Outcome m =
-            run_cald("map " + quote(surface) + " -o " + quote(dir / "sphere.off") +
-                     " --max-iterations 100 --quiet --report " + quote(report));
+            run_cald("map " + quote(surface) + " -o " + quote(dir / "sphere.off") + cut +
+                     " --quiet --report " + quote(report));
         ASSERT_EQ(m.code, 0) << m.out << m.err;
         const auto j = nlohmann::json::parse(test::slurp(report));
         EXPECT_EQ(j.at("bijectivity").at("certified"), true);
         EXPECT_EQ(j.at("final").at("flipped_triangles"), 0);
+        if (label == 109) EXPECT_LT(j.at("final").at("area_distortion").get<double>(), 2.0);
     }
 }
 
