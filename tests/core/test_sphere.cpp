@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <random>
+#include <vector>
 
 #include <Eigen/LU>
 #include <numbers>
@@ -77,6 +79,50 @@ TEST(SphereTest, RotationTakesThePointToTheNorthPole) {
         EXPECT_NEAR((r * p.normalized() - Eigen::Vector3d::UnitZ()).norm(), 0.0, 1e-14);
         EXPECT_NEAR(r.determinant(), 1.0, 1e-14);
     }
+}
+
+TEST(HemispheresCentreTest, TheCentreOfARegularRingIsItsAxis) {
+    std::vector<Eigen::Vector3d> normals;
+    for (int k = 0; k < 6; ++k) {
+        normals.push_back(from_spherical(std::numbers::pi / 6.0, k * std::numbers::pi / 3.0));
+    }
+    const Eigen::Vector3d c = hemispheres_centre(normals);
+    EXPECT_NEAR(c.norm(), 1.0, 1e-12);
+    EXPECT_GT(c.z(), 0.999);
+}
+
+TEST(HemispheresCentreTest, FindsAPointInEveryNonEmptyIntersectionAndNoneInAnEmptyOne) {
+    std::mt19937 rng(11);
+    std::normal_distribution<double> normal;
+    const auto random_unit = [&] {
+        return Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    };
+    for (int trial = 0; trial < 200; ++trial) {
+        // Normals all within a hemisphere round p, every one nearly on its edge, so that the
+        // intersection is thin (an approximate centre or a perceptron's 200 steps miss it).
+        const Eigen::Vector3d p = random_unit();
+        std::vector<Eigen::Vector3d> normals;
+        for (int k = 0; k < 3 + trial % 12; ++k) {
+            Eigen::Vector3d n = random_unit();
+            if (n.dot(p) < 0.0) n = -n;
+            n = (n - n.dot(p) * p + 1e-3 * p).normalized();
+            normals.push_back(n);
+        }
+        const Eigen::Vector3d c = hemispheres_centre(normals);
+        ASSERT_FALSE(c.isZero()) << trial;
+        // The deepest point is at least as deep as p.
+        double depth = 1.0, depth_p = 1.0;
+        for (const Eigen::Vector3d& n : normals) {
+            depth = std::min(depth, c.dot(n));
+            depth_p = std::min(depth_p, p.dot(n));
+        }
+        EXPECT_GE(depth, depth_p - 1e-12) << trial;
+        EXPECT_GT(depth, 0.0) << trial;
+    }
+    const Eigen::Vector3d n = random_unit();
+    const std::vector<Eigen::Vector3d> opposite{n, -n};
+    EXPECT_TRUE(hemispheres_centre(opposite).isZero());
+    EXPECT_TRUE(hemispheres_centre({}).isZero());
 }
 
 }  // namespace

@@ -126,13 +126,14 @@ TEST(ProgressiveMapTest, MovingTheRingsOfSqueezedSplitsOpensTheWorstFace) {
 }
 
 TEST(ProgressiveMapTest, ASplitThatNothingMayOpenIsAnErrorThatNamesTheVertex) {
-    // The kernel's centre puts vertices in, but neither they nor their rings nor the levels
-    // may move: a spike's fan squeezes shut, the five rescues can do nothing, and the error
-    // says so.
+    // Vertices go in at their ring's centroid (or next to u), and neither they nor their
+    // rings nor the levels may move, nor a squeezed centroid give way to the kernel's centre:
+    // a spike's fan squeezes shut, the five rescues can do nothing, and the error says so.
     const GenusZeroMesh mesh(test::hedgehog());
     ProgressiveMapOptions o;
     o.level_iterations = 0;
     o.relax_sweeps = 0;
+    o.relax_ratio = 0.0;
     o.placement_steps = 0;
     try {
         (void)progressive_sphere_map(mesh, o);

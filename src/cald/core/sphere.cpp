@@ -1,6 +1,9 @@
+// Based on: Van Oosterom & Strackee 1983 (solid angle). See sphere.h.
+
 #include "cald/core/sphere.h"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include <Eigen/Geometry>
@@ -80,6 +83,44 @@ Eigen::Matrix3d rotation_to_north_pole(const Eigen::Vector3d& from) {
                    : Eigen::Matrix3d(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()));
     }
     return Eigen::AngleAxisd(std::atan2(s, c), axis / s).toRotationMatrix();
+}
+
+Eigen::Vector3d hemispheres_centre(std::span<const Eigen::Vector3d> normals) {
+    // The smallest cap holding the normals touches two of them (its axis their midpoint) or
+    // three (its axis their circumcircle's): try every pair and triple, keep the smallest cap
+    // that holds them all. Its axis p has the largest min p . n; if that is not positive, the
+    // normals need a hemisphere or more and the intersection is empty.
+    const std::size_t n = normals.size();
+    Eigen::Vector3d best = Eigen::Vector3d::Zero();
+    double best_depth = 0.0;
+    const auto consider = [&](Eigen::Vector3d axis, std::size_t on) {
+        const double length = axis.norm();
+        if (!(length > 0.0)) return;
+        axis /= length;
+        if (axis.dot(normals[on]) < 0.0) axis = -axis;
+        const double depth = axis.dot(normals[on]);
+        if (!(depth > best_depth)) return;
+        for (std::size_t k = 0; k < n; ++k) {
+            if (axis.dot(normals[k]) < depth - 1e-12) return;
+        }
+        best = axis;
+        best_depth = depth;
+    };
+    if (n == 1) consider(normals[0], 0);
+    for (std::size_t a = 0; a < n; ++a) {
+        for (std::size_t b = a + 1; b < n; ++b) {
+            consider(normals[a] + normals[b], a);
+            for (std::size_t c = b + 1; c < n; ++c) {
+                consider((normals[b] - normals[a]).cross(normals[c] - normals[a]), a);
+            }
+        }
+    }
+    // The depth is the smallest p . n: a point in every open hemisphere by a margin above
+    // rounding, or none.
+    for (const Eigen::Vector3d& normal : normals) {
+        if (!(best.dot(normal) > 1e-12)) return Eigen::Vector3d::Zero();
+    }
+    return best;
 }
 
 void normalize_rows(Vertices& points) {

@@ -4,6 +4,7 @@
 // exact spherical-triangle measures.
 
 #include <Eigen/Core>
+#include <span>
 
 #include "cald/core/trimesh.h"
 
@@ -39,6 +40,13 @@ namespace cald {
 /// The rotation that takes the unit vector `from` to the north pole (0, 0, 1), turning about the
 /// axis perpendicular to both (the identity for the north pole, a half turn about x for south).
 [[nodiscard]] Eigen::Matrix3d rotation_to_north_pole(const Eigen::Vector3d& from);
+
+/// The unit point deepest inside the intersection of the open hemispheres {x : x . n > 0} of
+/// the unit normals n (the p that maximises min p . n: the axis of the smallest cap holding the
+/// normals), or zero if the intersection is empty or thinner than 1e-12. Exact, by trying the
+/// caps through every pair and triple of normals: O(n^4), meant for a vertex's ring (a vertex
+/// placed there keeps every triangle of the ring positively oriented, with the most room).
+[[nodiscard]] Eigen::Vector3d hemispheres_centre(std::span<const Eigen::Vector3d> normals);
 
 /// Each row scaled to unit length (rows of zero length are left as they are).
 void normalize_rows(Vertices& points);

@@ -1,5 +1,5 @@
-// Based on: Praun & Hoppe 2003 (placing a vertex inside its ring's kernel); Badoiu & Clarkson
-// 2003 (smallest enclosing ball). See vertex_fan.h; the per-face energy is authalic_face.h.
+// Based on: Praun & Hoppe 2003 (placing a vertex inside its ring's kernel; the kernel's centre
+// is core/sphere.h's). See vertex_fan.h; the per-face energy is authalic_face.h.
 
 #include "cald/param/vertex_fan.h"
 
@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <vector>
 
 #include "cald/core/sphere.h"
 #include "cald/param/authalic_face.h"
@@ -68,24 +69,7 @@ Eigen::Vector3d VertexFan::kernel_centre() const {
         const Eigen::Vector3d n = point(f.b).cross(point(f.c));
         if (n.norm() > 0.0) normals.push_back(n.normalized());
     }
-    if (normals.empty()) return Eigen::Vector3d::Zero();
-    // Badoiu-Clarkson: step towards the farthest normal by 1 / (k + 1); within a relative
-    // 1 / sqrt(k) of the smallest ball after k steps, which is deep enough for a start.
-    Eigen::Vector3d centre = normals.front();
-    constexpr int steps = 256;
-    for (int k = 1; k <= steps; ++k) {
-        std::size_t far = 0;
-        double far_distance = -1.0;
-        for (std::size_t i = 0; i < normals.size(); ++i) {
-            const double d = (normals[i] - centre).squaredNorm();
-            if (d > far_distance) {
-                far_distance = d;
-                far = i;
-            }
-        }
-        centre += (normals[far] - centre) / static_cast<double>(k + 1);
-    }
-    return centre.norm() > 0.0 ? Eigen::Vector3d(centre.normalized()) : Eigen::Vector3d::Zero();
+    return hemispheres_centre(normals);
 }
 
 Eigen::Vector3d VertexFan::descend(Eigen::Vector3d p, double area, int steps,

@@ -50,10 +50,10 @@ class VertexFan {
 
     /// The point deepest inside the fan's kernel: the unit p that maximises the smallest
     /// p . (b x c) / |b x c| over the faces, the axis of the smallest cap holding their normals
-    /// (found as the centre of their smallest enclosing ball, Badoiu & Clarkson 2003, to within
-    /// about 1/16 of its radius). A start where the ring's centroid lies on one of its vertices
-    /// or edges; a kernel thinner than that error may be missed, so check with positive().
-    /// Zero if no face has a normal.
+    /// (hemispheres_centre, core/sphere.h, to within about 1/16 of its radius, then pushed
+    /// into a thinner kernel if it missed). A start where the ring's centroid lies on one of
+    /// its vertices or edges; check it with positive() (the test in stored corner order).
+    /// Zero if none is found.
     [[nodiscard]] Eigen::Vector3d kernel_centre() const;
 
     /// Up to `steps` descent steps from p, whose faces cover `area`; returns where it stopped
