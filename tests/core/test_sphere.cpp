@@ -125,5 +125,29 @@ TEST(HemispheresCentreTest, FindsAPointInEveryNonEmptyIntersectionAndNoneInAnEmp
     EXPECT_TRUE(hemispheres_centre({}).isZero());
 }
 
+TEST(HemispheresCentreTest, ThreeNormalsGiveTheirCircumcentreAndTooManyStillAPointInside) {
+    // Three normals of an acute spherical triangle: the deepest point is equidistant from all
+    // three, which the pair caps cannot give.
+    const std::vector<Eigen::Vector3d> three{Eigen::Vector3d(1.0, 0.1, 0.6).normalized(),
+                                             Eigen::Vector3d(-0.3, 0.9, 0.5).normalized(),
+                                             Eigen::Vector3d(-0.6, -0.7, 0.8).normalized()};
+    const Eigen::Vector3d c = hemispheres_centre(three);
+    ASSERT_FALSE(c.isZero());
+    EXPECT_NEAR(c.dot(three[0]), c.dot(three[1]), 1e-12);
+    EXPECT_NEAR(c.dot(three[0]), c.dot(three[2]), 1e-12);
+    // The four normals of a regular tetrahedron need more than a hemisphere: no kernel.
+    const std::vector<Eigen::Vector3d> tetrahedron{
+        Eigen::Vector3d(1, 1, 1).normalized(), Eigen::Vector3d(1, -1, -1).normalized(),
+        Eigen::Vector3d(-1, 1, -1).normalized(), Eigen::Vector3d(-1, -1, 1).normalized()};
+    EXPECT_TRUE(hemispheres_centre(tetrahedron).isZero());
+    // More normals than the exact search takes, within 60 degrees of z.
+    std::vector<Eigen::Vector3d> many;
+    for (int k = 0; k < 40; ++k) many.push_back(from_spherical(1.0 + 0.01 * (k % 5), 0.3 * k));
+    ASSERT_GT(many.size(), kExactHemispheres);
+    const Eigen::Vector3d m = hemispheres_centre(many);
+    ASSERT_FALSE(m.isZero());
+    for (const Eigen::Vector3d& n : many) EXPECT_GT(m.dot(n), 0.0);
+}
+
 }  // namespace
 }  // namespace cald

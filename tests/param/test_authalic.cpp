@@ -10,6 +10,7 @@
 
 #include "cald/core/errors.h"
 #include "cald/core/genus_zero_mesh.h"
+#include "cald/core/geometry.h"
 #include "cald/core/shapes.h"
 #include "cald/core/sphere.h"
 #include "cald/io/mesh_io.h"
@@ -229,6 +230,44 @@ TEST(AuthalicEnergyTest, AFaceOnAGreatCircleIsRefusedAndOneNearItIsPushedAway) {
         const double numeric = (plus - minus) / (2.0 * h);
         EXPECT_NEAR(g[corner].dot(t), numeric, 1e-5 * (std::abs(numeric) + 1.0)) << corner;
     }
+}
+
+TEST(AuthalicEnergyTest, FacesInChunksSumAsOneLoopOverTheFacesDoes) {
+    // 81,920 faces: three chunks of the evaluation, the last one partial.
+    const TriMesh s = icosphere(6);
+    ASSERT_GT(s.num_faces(), 2 * 32768);
+    Vertices p = normalized(s.V);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> jitter(-2e-4, 2e-4);
+    for (Eigen::Index i = 0; i < p.size(); ++i) p.data()[i] += jitter(rng);
+    p = normalized(p);
+    const double mu = 0.05;
+    const AuthalicEnergy energy(s, mu);
+    Vertices g;
+    const double e = energy.value_and_gradient(p, g);
+    ASSERT_TRUE(std::isfinite(e));
+    // The same sums, one face after another.
+    Eigen::VectorXd area = face_areas(s);
+    area *= 4.0 * std::numbers::pi / area.sum();
+    const Eigen::Matrix<double, Eigen::Dynamic, 3> cot = corner_cotangents(s);
+    double reference = 0.0;
+    Vertices gradient = Vertices::Zero(p.rows(), 3);
+    for (Eigen::Index f = 0; f < s.num_faces(); ++f) {
+        const double c[3] = {cot(f, 0), cot(f, 1), cot(f, 2)};
+        Eigen::Vector3d gf[3];
+        double omega = 0.0;
+        reference += param_detail::face_energy<true>(
+            p.row(s.F(f, 0)).transpose(), p.row(s.F(f, 1)).transpose(),
+            p.row(s.F(f, 2)).transpose(), area(f), c, mu, omega, gf);
+        for (int k = 0; k < 3; ++k) gradient.row(s.F(f, k)) += gf[k].transpose();
+    }
+    for (Eigen::Index i = 0; i < p.rows(); ++i) {
+        const Eigen::RowVector3d x = p.row(i);
+        gradient.row(i) -= gradient.row(i).dot(x) * x;
+    }
+    EXPECT_EQ(e, reference);
+    EXPECT_EQ(energy.value(p), reference);
+    EXPECT_EQ((g - gradient).cwiseAbs().maxCoeff(), 0.0);
 }
 
 TEST(AuthalicMapTest, BananaComesOutNearlyAreaPreservingAndCertified) {

@@ -126,9 +126,9 @@ TEST(ProgressiveMapTest, MovingTheRingsOfSqueezedSplitsOpensTheWorstFace) {
 }
 
 TEST(ProgressiveMapTest, ASplitThatNothingMayOpenIsAnErrorThatNamesTheVertex) {
-    // Vertices go in at their ring's centroid (or next to u), and neither they nor their
-    // rings nor the levels may move, nor a squeezed centroid give way to the kernel's centre:
-    // a spike's fan squeezes shut, the five rescues can do nothing, and the error says so.
+    // Vertices go in at their ring's centroid (the kernel's centre only where the centroid
+    // folds a face), and neither they nor their rings nor the levels may move: a spike's fan
+    // squeezes shut, the five rescues can do nothing, and the error says so.
     const GenusZeroMesh mesh(test::hedgehog());
     ProgressiveMapOptions o;
     o.level_iterations = 0;

@@ -1,4 +1,5 @@
-// Based on: Van Oosterom & Strackee 1983 (solid angle). See sphere.h.
+// Based on: Van Oosterom & Strackee 1983 (solid angle); Badoiu & Clarkson 2003 (smallest
+// enclosing ball, for many hemispheres). See sphere.h.
 
 #include "cald/core/sphere.h"
 
@@ -107,7 +108,26 @@ Eigen::Vector3d hemispheres_centre(std::span<const Eigen::Vector3d> normals) {
         best_depth = depth;
     };
     if (n == 1) consider(normals[0], 0);
-    for (std::size_t a = 0; a < n; ++a) {
+    if (n > kExactHemispheres) {
+        // Too many for the O(n^4) search: the centre of the normals' smallest enclosing ball by
+        // Badoiu-Clarkson steps (step towards the farthest normal by 1 / (k + 1); within a
+        // relative 1 / sqrt(k) of the smallest ball after k steps).
+        Eigen::Vector3d x = normals.front();
+        for (int k = 1; k <= 256; ++k) {
+            std::size_t far = 0;
+            double far_distance = -1.0;
+            for (std::size_t i = 0; i < n; ++i) {
+                const double d = (normals[i] - x).squaredNorm();
+                if (d > far_distance) {
+                    far_distance = d;
+                    far = i;
+                }
+            }
+            x += (normals[far] - x) / static_cast<double>(k + 1);
+        }
+        if (x.norm() > 0.0) best = x.normalized();
+    }
+    for (std::size_t a = 0; a < n && n <= kExactHemispheres; ++a) {
         for (std::size_t b = a + 1; b < n; ++b) {
             consider(normals[a] + normals[b], a);
             for (std::size_t c = b + 1; c < n; ++c) {

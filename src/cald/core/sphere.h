@@ -4,6 +4,7 @@
 // exact spherical-triangle measures.
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <span>
 
 #include "cald/core/trimesh.h"
@@ -43,9 +44,13 @@ namespace cald {
 
 /// The unit point deepest inside the intersection of the open hemispheres {x : x . n > 0} of
 /// the unit normals n (the p that maximises min p . n: the axis of the smallest cap holding the
-/// normals), or zero if the intersection is empty or thinner than 1e-12. Exact, by trying the
-/// caps through every pair and triple of normals: O(n^4), meant for a vertex's ring (a vertex
-/// placed there keeps every triangle of the ring positively oriented, with the most room).
+/// normals), or zero if the intersection is empty or its depth below about 1e-12. Exact up to
+/// kExactHemispheres normals, by trying the caps through every pair and triple (O(n^4), meant
+/// for a vertex's ring: a vertex placed there keeps every triangle of the ring positively
+/// oriented, with the most room); beyond, the centre of their smallest enclosing ball by 256
+/// Badoiu-Clarkson steps (2003), within about 1/16 of the cap's radius, which can miss a thin
+/// intersection.
+inline constexpr std::size_t kExactHemispheres = 24;
 [[nodiscard]] Eigen::Vector3d hemispheres_centre(std::span<const Eigen::Vector3d> normals);
 
 /// Each row scaled to unit length (rows of zero length are left as they are).

@@ -143,7 +143,7 @@ void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
              AuthalicResult& result, const std::string& function) {
     auto t0 = Clock::now();
     const AuthalicEnergy energy(object, options.shape_weight);
-    // Simplicial rather than supernodal: the descent solves with the factor once or twice per
+    // Simplicial rather than supernodal: the descent solves with the factor once per
     // iteration, hundreds of times, and the simplicial solve needs no BLAS. Measured with
     // Debian's reference BLAS: solves 2-3x faster (16k to 1M vertices), the factorisation
     // 1.4x slower at 1M and faster below 20k; whole maps 1.7x faster on the shared meshes.
@@ -198,8 +198,11 @@ void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
             }
         }
         if (!pairs.empty()) {
+            // y . P^-1 y is positive in exact arithmetic; P^-1 y as a difference of two solves
+            // carries their rounding, so on a tiny step it is checked.
             const Pair& last = pairs.back();
-            r *= dot(last.s, last.y) / dot(last.y, last.py);
+            const double ypy = dot(last.y, last.py);
+            if (ypy > 0.0) r *= dot(last.s, last.y) / ypy;
         }
         for (std::size_t j = 0; j < pairs.size(); ++j) {
             const double beta = pairs[j].rho * dot(pairs[j].y, r);

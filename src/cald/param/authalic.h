@@ -8,12 +8,13 @@
 // 2. Minimise the energy of authalic_energy.h over the points on the sphere by L-BFGS (Nocedal
 //    1980), preconditioned by the object's positive cotangent Laplacian plus its mass matrix, a
 //    Sobolev metric (Neuberger 1997; Kovalsky, Galun & Lipman 2016 use the same proxy). The
-//    Laplacian is factored once by CHOLMOD (simplicial) and each iteration costs two solves with
-//    three right-hand sides (the step, and the scale of the initial inverse Hessian).
+//    Laplacian is factored once by CHOLMOD (simplicial) and each iteration costs one solve with
+//    three right-hand sides (P^-1 of the new gradient; the two-loop's P^-1 q and the scale of
+//    the initial inverse Hessian follow from the P^-1 y kept with each pair).
 // 3. Every trial step is retracted to the sphere and accepted only if the energy is finite (no
-//    face folds and the faces cover the sphere once) and falls enough (Armijo); otherwise it is
-//    halved. So every iterate, and the result, carries the certificate of bijectivity.h, by
-//    construction rather than by a final repair.
+//    face folds or comes near a great circle, and the faces cover the sphere once) and falls
+//    enough (Armijo); otherwise it is halved. So every iterate, and the result, carries the
+//    certificate of bijectivity.h, by construction rather than by a final repair.
 
 #include <cstddef>
 #include <functional>
@@ -95,7 +96,8 @@ struct AuthalicResult {
     std::vector<AuthalicIteration> history;
     int iterations = 0;
     bool converged = false;  ///< the tolerance was met before max_iterations
-    /// Trial steps that would have folded a face, and were halved instead.
+    /// Trial steps that would have folded a face (or put its corners on a great circle), and
+    /// were halved instead.
     std::size_t folding_steps_refused = 0;
     std::size_t restarts = 0;  ///< L-BFGS memory dropped after a non-descent direction
     double seconds_start = 0.0, seconds_factor = 0.0, seconds_optimise = 0.0;

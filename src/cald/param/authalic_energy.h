@@ -1,7 +1,10 @@
 #pragma once
 // The energy the authalic map minimises: area distortion with a conformal (angle) term.
 //
-//   E = sum_t [ (A_t + a_t) / 2 log^2(a_t / A_t) + mu A_t (Q_t / S_t - 2) ]
+//   E = sum_t [ (A_t + a_t) / 2 log^2(a_t / A_t) + mu A_t (Q_t / S_t - 2) + barrier_t ]
+//
+// (barrier_t keeps a face's corners off one great circle, and is zero on any map of more than a
+// handful of vertices that is not far from it: authalic_face.h.)
 //
 // A_t is the object triangle's area (the object scaled to total area 4 pi), a_t the exact area of
 // its spherical triangle (the solid angle, Van Oosterom & Strackee 1983), S_t the area of its chord
@@ -28,13 +31,15 @@ class AuthalicEnergy {
     AuthalicEnergy(const TriMesh& object, double shape_weight);
 
     /// E at the map `points` (unit vectors, one per vertex); +infinity if a face is not
-    /// positively oriented or the faces do not cover the sphere exactly once.
+    /// positively oriented with its chord plane at least 1e-9 from the centre (authalic_face.h)
+    /// or the faces do not cover the sphere exactly once.
     [[nodiscard]] double value(const Vertices& points) const;
 
     /// E and its gradient, projected onto the tangent plane of each point.
     double value_and_gradient(const Vertices& points, Vertices& gradient) const;
 
-    /// E with shape weight 0: the area term alone (a stop test's measure of area distortion).
+    /// E with shape weight 0: the area term and the barrier (a stop test's measure of area
+    /// distortion).
     [[nodiscard]] double area_value(const Vertices& points) const;
 
     [[nodiscard]] const Faces& faces() const { return faces_; }

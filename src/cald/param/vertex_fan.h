@@ -1,5 +1,5 @@
 #pragma once
-// Based on: Praun & Hoppe 2003 (a vertex inside its ring's kernel); Badoiu & Clarkson 2003.
+// Based on: Praun & Hoppe 2003 (a vertex inside its ring's kernel).
 //
 // The faces around one vertex of a spherical map, and the descent of that vertex alone on their
 // authalic energy (authalic_energy.h): how the coarse-to-fine start (progressive_map.h) puts a
@@ -50,10 +50,9 @@ class VertexFan {
 
     /// The point deepest inside the fan's kernel: the unit p that maximises the smallest
     /// p . (b x c) / |b x c| over the faces, the axis of the smallest cap holding their normals
-    /// (hemispheres_centre, core/sphere.h, to within about 1/16 of its radius, then pushed
-    /// into a thinner kernel if it missed). A start where the ring's centroid lies on one of
-    /// its vertices or edges; check it with positive() (the test in stored corner order).
-    /// Zero if none is found.
+    /// (hemispheres_centre, core/sphere.h: exact for up to 24 faces). A start where the ring's
+    /// centroid lies on one of its vertices or edges; check it with positive() (the test in
+    /// stored corner order). Zero if none is found.
     [[nodiscard]] Eigen::Vector3d kernel_centre() const;
 
     /// Up to `steps` descent steps from p, whose faces cover `area`; returns where it stopped
