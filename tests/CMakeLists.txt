@@ -11,6 +11,7 @@ function(cald_test name)
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
     target_compile_definitions(${name} PRIVATE
         CALD_TEST_DATA_DIR="${CALD_TEST_DATA_DIR}"
+        CALD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
         CALD_EXECUTABLE="$<TARGET_FILE:cald_app>")
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()

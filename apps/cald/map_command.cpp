@@ -146,8 +146,18 @@ void add_map_command(CLI::App& app, Action& action) {
                     "Most iterations (cald: " + std::to_string(c.max_iterations) +
                         ", authalic: " + std::to_string(au.max_iterations) + ")")
         ->check(CLI::Range(0, 1000000));
+    std::map<std::string, CaldStop> stops;
+    for (const CaldStop k : {CaldStop::average_distortion, CaldStop::mean_stretch}) {
+        stops.emplace(to_string(k), k);
+    }
+    cmd->add_option("--stop", c.stop,
+                    "cald: the stop test. cf (paper): C_F has not decreased for --patience "
+                    "iterations; mean-stretch (the original implementation's): Cs below 1.001 "
+                    "or not down by 0.001 for --patience iterations")
+        ->transform(CLI::CheckedTransformer(stops, CLI::ignore_case))
+        ->default_str("cf");
     cmd->add_option("--patience", c.patience,
-                    "Stop when C_F has not decreased for this many iterations (paper: 3)")
+                    "Stop when C_F (or Cs) has not decreased for this many iterations (paper: 3)")
         ->check(CLI::Range(1, 1000))
         ->capture_default_str();
     cmd->add_option("--cf-tolerance", c.cf_tolerance,

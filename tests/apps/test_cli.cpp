@@ -242,6 +242,38 @@ TEST(CliTest, MapAblationsRun) {
               1);
 }
 
+TEST(CliTest, TheOriginalsMeanStretchStopIsAnOptionOfTheCaldMap) {
+    // The shipped hippocampus: C_F keeps falling after Cs has stopped, so the original's stop
+    // test ends the run sooner, and keeps its least-Cs map.
+    const auto mesh =
+        std::filesystem::path(CALD_SOURCE_DIR) / "data/hippocampus_spharmpdm_1002v.off";
+    const test::TempDir dir;
+    nlohmann::json runs[2];
+    const std::string stops[2] = {"cf", "mean-stretch"};
+    for (int k = 0; k < 2; ++k) {
+        const Outcome r =
+            cald("map -q --method cald --stop " + stops[k] + " " + quote(mesh.string()) + " -o " +
+                 quote((dir / "s.off").string()) + " --report " + quote((dir / "r.json").string()));
+        ASSERT_EQ(r.code, 0) << stops[k] << r.err;
+        runs[k] = nlohmann::json::parse(slurp(dir / "r.json"));
+        EXPECT_EQ(runs[k].at("options").at("stop"), stops[k]);
+        EXPECT_EQ(runs[k].at("final").at("flipped_triangles"), 0);
+    }
+    EXPECT_LT(runs[1].at("iterations").get<int>(), runs[0].at("iterations").get<int>());
+    // The kept map has the least Cs of the run.
+    const auto& history = runs[1].at("history");
+    const auto best = runs[1].at("best_iteration").get<std::size_t>();
+    for (std::size_t i = 1; i < history.size(); ++i) {
+        EXPECT_LE(history.at(best).at("length_distortion").get<double>(),
+                  history.at(i).at("length_distortion").get<double>());
+    }
+    EXPECT_EQ(cald("map -q --method cald --stop never " + quote(mesh.string()) + " -o " +
+                   quote((dir / "t.off").string()))
+                  .code,
+              1);
+    EXPECT_FALSE(std::filesystem::exists(dir / "t.off"));
+}
+
 TEST(CliTest, InitialChoiceOfTheCaldMapIsAnOptionInTheReport) {
     const test::TempDir dir;
     write_mesh(dir / "e.off", ellipsoid({3.0, 1.0, 0.7}, 2));

@@ -69,10 +69,12 @@ CaldResult map_mesh(const GenusZeroMesh& mesh, const CaldOptions& options);
 CaldResult cald_map(const GenusZeroMesh& input, const CaldOptions& options) {
     if (options.local_steps < 0 || options.max_iterations < 0 || options.patience < 1 ||
         options.cf_grid < 2 || options.untangle_passes < 0 || options.max_edge < 0.0 ||
-        options.min_vertices < 0 || !(options.cf_tolerance >= 0.0 && options.cf_tolerance < 1.0)) {
+        options.min_vertices < 0 || !(options.cf_tolerance >= 0.0 && options.cf_tolerance < 1.0) ||
+        !(options.stretch_target >= 1.0) || !(options.stretch_tolerance >= 0.0)) {
         throw InvalidArgumentError(
             "cald_map: need local_steps >= 0, max_iterations >= 0, patience >= 1, cf_grid >= 2, "
-            "max_edge >= 0, min_vertices >= 0, 0 <= cf_tolerance < 1");
+            "max_edge >= 0, min_vertices >= 0, 0 <= cf_tolerance < 1, stretch_target >= 1, "
+            "stretch_tolerance >= 0");
     }
     // Preprocessing: the edge limit is in units of the object scaled to area 4 pi.
     const double scale = std::sqrt(4.0 * std::numbers::pi / surface_area(input.mesh()));
@@ -133,7 +135,11 @@ CaldResult smooth_map(const GenusZeroMesh& mesh, const CaldOptions& options, Ver
     }
     Vertices best = points;
     std::size_t best_folds = count_folded(object, points);
-    double best_kept_cf = best_cf;
+    // The measure of the stop test, and the least value seen of it: C_F (the paper's), or the
+    // mean stretch Cs (the original implementation's).
+    const bool by_stretch = options.stop == CaldStop::mean_stretch;
+    double best_measure = by_stretch ? result.initial_metrics.length_distortion : best_cf;
+    double best_kept = best_measure;
     const bool smoothing =
         !options.init_only && (options.global_smoothing || options.local_smoothing);
     int since_better = 0;
@@ -179,17 +185,26 @@ CaldResult smooth_map(const GenusZeroMesh& mesh, const CaldOptions& options, Ver
             {it, cf, m.area_distortion, m.length_distortion, m.flipped_triangles});
         result.iterations = it;
         report("iteration", it, cf);
-        // The stop test is the paper's (C_F has not decreased for `patience` iterations); the
-        // map kept is the one with the least C_F among those with the fewest folds.
+        // The stop test is the paper's (C_F has not decreased for `patience` iterations) or
+        // the original's (on Cs); the map kept is the one with the least of that measure among
+        // those with the fewest folds.
+        const double measure = by_stretch ? m.length_distortion : cf;
         const bool fewer_folds = m.flipped_triangles < best_folds;
-        if (fewer_folds || (m.flipped_triangles == best_folds && cf < best_kept_cf)) {
+        if (fewer_folds || (m.flipped_triangles == best_folds && measure < best_kept)) {
             best = points;
             best_folds = m.flipped_triangles;
-            best_kept_cf = cf;
+            best_kept = measure;
             result.best_iteration = it;
         }
-        if (cf < best_cf * (1.0 - options.cf_tolerance)) {
-            best_cf = cf;
+        const bool decreased = by_stretch ? measure < best_measure - options.stretch_tolerance
+                                          : measure < best_measure * (1.0 - options.cf_tolerance);
+        best_cf = std::min(best_cf, cf);
+        if (by_stretch && measure < options.stretch_target) {
+            result.converged = true;
+            break;
+        }
+        if (decreased) {
+            best_measure = measure;
             since_better = 0;
         } else if (++since_better >= options.patience) {
             result.converged = true;
@@ -271,5 +286,19 @@ CaldResult map_mesh(const GenusZeroMesh& mesh, const CaldOptions& options) {
 }
 
 }  // namespace
+
+}  // namespace cald
+
+namespace cald {
+
+const char* to_string(CaldStop stop) {
+    switch (stop) {
+        case CaldStop::average_distortion:
+            return "cf";
+        case CaldStop::mean_stretch:
+            return "mean-stretch";
+    }
+    return "unknown";
+}
 
 }  // namespace cald

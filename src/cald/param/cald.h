@@ -23,6 +23,21 @@ struct CaldProgress {
     double average_distortion = 0.0;  ///< C_F after this iteration
 };
 
+/// The framework's stop test (Section 2.4).
+enum class CaldStop {
+    /// The paper's: C_F (eq. 16) has not decreased for `patience` iterations; the map kept is
+    /// the one with the least C_F.
+    average_distortion,
+    /// The original implementation's: the mean stretch Cs (eq. 4) is below `stretch_target`,
+    /// or has not fallen by `stretch_tolerance` for `patience` iterations; the map kept is the
+    /// one with the least Cs. On the 32 shared meshes of the reference table it stops after
+    /// 424 iterations in all instead of 906.
+    mean_stretch,
+};
+
+/// "cf" or "mean-stretch", as `cald map --stop` spells them.
+[[nodiscard]] const char* to_string(CaldStop stop);
+
 struct CaldOptions {
     /// Preprocessing: subdivide (1 to 4, repeatedly) until no edge of the object, scaled to
     /// area 4 pi, is longer than this (0: no limit), as the paper does for coarse meshes.
@@ -37,7 +52,10 @@ struct CaldOptions {
     bool init_only = false;        ///< stop after Algorithm 1
     int local_steps = 10;          ///< n: local sweeps per iteration (the paper: 10)
     int max_iterations = 100;
-    int patience = 3;  ///< stop when C_F has not decreased for this many iterations
+    CaldStop stop = CaldStop::average_distortion;
+    int patience = 3;  ///< stop when C_F (or Cs) has not decreased for this many iterations
+    double stretch_target = 1.001;    ///< mean_stretch: stop once Cs is below this
+    double stretch_tolerance = 1e-3;  ///< mean_stretch: a fall of Cs smaller than this is none
     /// A C_F that falls by less than this fraction of itself counts as not decreased. The paper
     /// notes that C_F "bounces slightly" near the end; counting those 0.1% wobbles as progress
     /// only adds iterations (same Ca and Cs to 3 digits, 1.2-3.6x fewer iterations on the
@@ -78,12 +96,12 @@ struct CaldResult {
     DistortionMetrics final_metrics;
     std::vector<CaldIteration> history;
     int iterations = 0;
-    bool converged = false;                  ///< the stop test was met before max_iterations
-    int best_iteration = 0;                  ///< the iteration whose map is returned (least C_F)
-    std::size_t guard_rejections = 0;        ///< local moves refused because they would fold
-    std::size_t kernel_moves = 0;            ///< folded vertices moved into their ring's kernel
-    std::size_t untangled_flips = 0;         ///< flips removed by the final untangling pass
-    std::size_t untangle_regions = 0;        ///< regions re-embedded by untangle() at the end
+    bool converged = false;            ///< the stop test was met before max_iterations
+    int best_iteration = 0;            ///< the iteration whose map is returned (least C_F, or Cs)
+    std::size_t guard_rejections = 0;  ///< local moves refused because they would fold
+    std::size_t kernel_moves = 0;      ///< folded vertices moved into their ring's kernel
+    std::size_t untangled_flips = 0;   ///< flips removed by the final untangling pass
+    std::size_t untangle_regions = 0;  ///< regions re-embedded by untangle() at the end
     std::size_t global_steps_shortened = 0;  ///< global steps halved because they folded
     std::size_t global_steps_skipped = 0;    ///< global steps dropped because they folded
     /// Runs repeated from another map of Algorithm 1 because the first run ended with folds
