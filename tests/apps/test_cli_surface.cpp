@@ -199,7 +199,9 @@ TEST(CliSurfaceRealData, SpongeLikeThalamicLabelsMapOneToOne) {
         const auto j = nlohmann::json::parse(test::slurp(report));
         EXPECT_EQ(j.at("bijectivity").at("certified"), true);
         EXPECT_EQ(j.at("final").at("flipped_triangles"), 0);
-        if (label == 109) EXPECT_LT(j.at("final").at("area_distortion").get<double>(), 2.0);
+        if (label == 109) {
+            EXPECT_LT(j.at("final").at("area_distortion").get<double>(), 2.0);
+        }
     }
 }
 
