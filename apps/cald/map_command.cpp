@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <initializer_list>
 #include <iostream>
 #include <map>
 #include <optional>
@@ -18,6 +19,14 @@
 
 namespace cald::app {
 namespace {
+
+/// The values of an option's enum by the names its to_string() gives, for CheckedTransformer.
+template <class Enum>
+std::map<std::string, Enum> by_name(std::initializer_list<Enum> values) {
+    std::map<std::string, Enum> names;
+    for (const Enum v : values) names.emplace(to_string(v), v);
+    return names;
+}
 
 struct MapOptions {
     MapRequest request;
@@ -114,9 +123,7 @@ void add_map_command(CLI::App& app, Action& action) {
                     "larger keeps Cs lower, smaller keeps Ca lower")
         ->check(CLI::Range(0.0, 1e3))
         ->capture_default_str();
-    const std::map<std::string, AuthalicStart> starts{
-        {to_string(AuthalicStart::progressive), AuthalicStart::progressive},
-        {to_string(AuthalicStart::tutte), AuthalicStart::tutte}};
+    const auto starts = by_name({AuthalicStart::progressive, AuthalicStart::tutte});
     cmd->add_option("--start", au.start_method,
                     "authalic: the certified start. progressive (default): coarse to fine, one "
                     "vertex split at a time; tutte: a Tutte embedding cut along a tree, which "
@@ -146,10 +153,7 @@ void add_map_command(CLI::App& app, Action& action) {
                     "Most iterations (cald: " + std::to_string(c.max_iterations) +
                         ", authalic: " + std::to_string(au.max_iterations) + ")")
         ->check(CLI::Range(0, 1000000));
-    std::map<std::string, CaldStop> stops;
-    for (const CaldStop k : {CaldStop::average_distortion, CaldStop::mean_stretch}) {
-        stops.emplace(to_string(k), k);
-    }
+    const auto stops = by_name({CaldStop::average_distortion, CaldStop::mean_stretch});
     cmd->add_option("--stop", c.stop,
                     "cald: the stop test. cf (paper): C_F has not decreased for --patience "
                     "iterations; mean-stretch (the original implementation's): Cs below 1.001 "
@@ -183,11 +187,8 @@ void add_map_command(CLI::App& app, Action& action) {
     cmd->add_flag(
         "--no-rotations", [&c](std::int64_t) { c.initial.rotations = false; },
         "Initial map: skip steps 3-4 of Algorithm 1");
-    std::map<std::string, InitialChoice> choices;
-    for (const InitialChoice k :
-         {InitialChoice::area, InitialChoice::length, InitialChoice::first}) {
-        choices.emplace(to_string(k), k);
-    }
+    const auto choices =
+        by_name({InitialChoice::area, InitialChoice::length, InitialChoice::first});
     cmd->add_option("--initial-choice", c.initial.choice,
                     "Initial map: which of Algorithm 1's three maps to keep. area (paper): the "
                     "least Ca; length: the least Cs; first: the map of step 2, as the original "

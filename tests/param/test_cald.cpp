@@ -1,4 +1,6 @@
 #include <gtest/gtest.h>
+#include <string>
+#include <utility>
 
 #include <numbers>
 
@@ -168,6 +170,21 @@ TEST(CaldTest, OutOfRangeOptionsAreRefused) {
     CaldOptions options;
     options.patience = 0;
     EXPECT_THROW((void)cald_map(mesh, options), InvalidArgumentError);
+    // The mean-stretch stop's target and tolerance, each named in the message.
+    for (const auto& [target, tolerance] : {std::pair{0.5, 1e-3}, std::pair{1.001, -1.0}}) {
+        CaldOptions o;
+        o.stop = CaldStop::mean_stretch;
+        o.stretch_target = target;
+        o.stretch_tolerance = tolerance;
+        try {
+            (void)cald_map(mesh, o);
+            FAIL() << "expected InvalidArgumentError";
+        } catch (const InvalidArgumentError& e) {
+            const std::string what = e.what();
+            EXPECT_NE(what.find("stretch_target >= 1"), std::string::npos) << what;
+            EXPECT_NE(what.find("stretch_tolerance >= 0"), std::string::npos) << what;
+        }
+    }
 }
 
 TEST(CaldRealDataTest, SharedHippocampusImprovesOnItsInitialMap) {

@@ -107,8 +107,9 @@ Eigen::Vector3d hemispheres_centre(std::span<const Eigen::Vector3d> normals) {
         best = axis;
         best_depth = depth;
     };
-    if (n == 1) consider(normals[0], 0);
-    if (n > kExactHemispheres) {
+    if (n == 1) {
+        consider(normals[0], 0);
+    } else if (n > kExactHemispheres) {
         // Too many for the O(n^4) search: the centre of the normals' smallest enclosing ball by
         // Badoiu-Clarkson steps (step towards the farthest normal by 1 / (k + 1); within a
         // relative 1 / sqrt(k) of the smallest ball after k steps).
@@ -126,12 +127,13 @@ Eigen::Vector3d hemispheres_centre(std::span<const Eigen::Vector3d> normals) {
             x += (normals[far] - x) / static_cast<double>(k + 1);
         }
         if (x.norm() > 0.0) best = x.normalized();
-    }
-    for (std::size_t a = 0; a < n && n <= kExactHemispheres; ++a) {
-        for (std::size_t b = a + 1; b < n; ++b) {
-            consider(normals[a] + normals[b], a);
-            for (std::size_t c = b + 1; c < n; ++c) {
-                consider((normals[b] - normals[a]).cross(normals[c] - normals[a]), a);
+    } else {
+        for (std::size_t a = 0; a < n; ++a) {
+            for (std::size_t b = a + 1; b < n; ++b) {
+                consider(normals[a] + normals[b], a);
+                for (std::size_t c = b + 1; c < n; ++c) {
+                    consider((normals[b] - normals[a]).cross(normals[c] - normals[a]), a);
+                }
             }
         }
     }
