@@ -38,6 +38,7 @@ cald_test(test_param
     param/test_cald.cpp
     param/test_metrics.cpp
     param/test_progressive.cpp
+    param/test_sparse_cholesky.cpp
     param/test_vertex_fan.cpp)
 
 cald_test(test_remesh

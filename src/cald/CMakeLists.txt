@@ -5,8 +5,8 @@
 #   core <- volume (label maps: voxel topology repair, surface extraction)
 #   core <- repair (mesh repair and decimation, through CGAL; kept out of the core)
 # core and sh depend on Eigen only, param adds CHOLMOD (and OpenMP, for the loop over faces of
-# the authalic energy), io adds zlib and libgiftiio; nothing
-# here prints or exits.
+# the authalic energy; libdl, to hold an OpenBLAS under CHOLMOD to one thread), io adds zlib
+# and libgiftiio; nothing here prints or exits.
 # io also links libpng privately, for geometry images (io/image_io.cpp), and libnifti2 for label
 # maps (io/volume_io.cpp).
 
@@ -71,12 +71,13 @@ add_library(cald_param
     param/local_smoothing.cpp
     param/metrics.cpp
     param/progressive_map.cpp
+    param/sparse_cholesky.cpp
     param/tutte_map.cpp
     param/untangle.cpp
     param/vertex_fan.cpp)
 add_library(cald::param ALIAS cald_param)
 target_link_libraries(cald_param PUBLIC cald_core cald_sh
-    PRIVATE CHOLMOD::CHOLMOD OpenMP::OpenMP_CXX cald_warnings)
+    PRIVATE CHOLMOD::CHOLMOD OpenMP::OpenMP_CXX ${CMAKE_DL_LIBS} cald_warnings)
 
 add_library(cald_remesh
     remesh/geometry_image.cpp

@@ -143,6 +143,9 @@ TEST(HarmonicTest, SystemWithoutAFixedVertexIsANumericalError) {
     } catch (const NumericalError& e) {
         EXPECT_NE(std::string(e.what()).find("solve_harmonic"), std::string::npos) << e.what();
         EXPECT_NE(std::string(e.what()).find("42-unknown"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("holding vertex 0 has no fixed neighbour"),
+                  std::string::npos)
+            << e.what();
     }
 }
 

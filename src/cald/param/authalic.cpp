@@ -3,7 +3,6 @@
 
 #include "cald/param/authalic.h"
 
-#include <Eigen/CholmodSupport>
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <chrono>
@@ -16,6 +15,7 @@
 #include "cald/core/geometry.h"
 #include "cald/param/authalic_energy.h"
 #include "cald/param/progressive_map.h"
+#include "cald/param/sparse_cholesky.h"
 
 namespace cald {
 namespace {
@@ -143,22 +143,19 @@ void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
              AuthalicResult& result, const std::string& function) {
     auto t0 = Clock::now();
     const AuthalicEnergy energy(object, options.shape_weight);
-    // Simplicial rather than supernodal: the descent solves with the factor once per
-    // iteration, hundreds of times, and the simplicial solve needs no BLAS. Measured with
-    // Debian's reference BLAS: solves 2-3x faster (16k to 1M vertices), the factorisation
-    // 1.4x slower at 1M and faster below 20k; whole maps 1.7x faster on the shared meshes.
-    Eigen::CholmodSimplicialLLT<Eigen::SparseMatrix<double>> metric;
     // CHOLMOD's default ordering tries AMD, then METIS where AMD fills in much, and keeps the
     // better. On large meshes nested dissection wins, and the AMD attempt is wasted: at 256k
-    // vertices (a subdivided hippocampus) its factorisation took 5.1 s, with CHOLMOD's nested
-    // dissection alone 3.7 s (13.6M entries in the factor against AMD's 22.8M). Below, AMD's
-    // cheaper analysis can win (peer_brain, 48k: 0.19 s against 0.41 s).
-    if (object.num_vertices() >= 200000) {
-        metric.cholmod().nmethods = 1;
-        metric.cholmod().method[0].ordering = CHOLMOD_NESDIS;
-    }
-    metric.compute(sobolev_metric(object, energy.object_areas(), options.preconditioner_shift));
-    if (metric.info() != Eigen::Success) {
+    // vertices (a subdivided hippocampus) AMD's factor holds 22.8M entries against nested
+    // dissection's 13.6M, and at 1M 111M against 63M (1.9 GiB of memory). Below, AMD's cheaper
+    // analysis wins (at 64k: 0.03 s against 0.3 s). There too the factor stays supernodal, since
+    // converting it for the solves would take the peak memory at 1M above 2 GiB.
+    using param_detail::SparseCholesky;
+    const bool large = object.num_vertices() >= 200000;
+    const SparseCholesky metric(
+        sobolev_metric(object, energy.object_areas(), options.preconditioner_shift),
+        large ? SparseCholesky::Ordering::nested_dissection : SparseCholesky::Ordering::automatic,
+        large ? SparseCholesky::Solves::supernodal : SparseCholesky::Solves::simplicial);
+    if (!metric.ok()) {
         throw NumericalError(function + ": the Sobolev metric of the " +
                              std::to_string(object.num_vertices()) +
                              "-vertex mesh could not be factored");
@@ -168,9 +165,7 @@ void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
     t0 = Clock::now();
     Vertices g;
     double e = energy.value_and_gradient(x, g);
-    const auto precondition = [&](const Vertices& v) -> Vertices {
-        return metric.solve(Eigen::MatrixXd(v));
-    };
+    const auto precondition = [&](const Vertices& v) -> Vertices { return metric.solve(v); };
     // One solve per iteration: the metric's inverse is linear, so P^-1 of the two-loop's q is
     // P^-1 g minus the pairs' multiples of P^-1 y, and P^-1 y is the difference of the P^-1 g
     // of the pair's two iterates.

@@ -8,8 +8,8 @@
 // 2. Minimise the energy of authalic_energy.h over the points on the sphere by L-BFGS (Nocedal
 //    1980), preconditioned by the object's positive cotangent Laplacian plus its mass matrix, a
 //    Sobolev metric (Neuberger 1997; Kovalsky, Galun & Lipman 2016 use the same proxy). The
-//    Laplacian is factored once by CHOLMOD (simplicial) and each iteration costs one solve with
-//    three right-hand sides (P^-1 of the new gradient; the two-loop's P^-1 q and the scale of
+//    Laplacian is factored once by CHOLMOD (sparse_cholesky.h) and each iteration costs one solve
+//    with three right-hand sides (P^-1 of the new gradient; the two-loop's P^-1 q and the scale of
 //    the initial inverse Hessian follow from the P^-1 y kept with each pair).
 // 3. Every trial step is retracted to the sphere and accepted only if the energy is finite (no
 //    face folds or comes near a great circle, and the faces cover the sphere once) and falls

@@ -1,13 +1,14 @@
 #include "cald/param/harmonic.h"
 
-#include <Eigen/CholmodSupport>
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
 #include <string>
 
+#include "cald/core/disjoint_sets.h"
 #include "cald/core/errors.h"
 #include "cald/core/geometry.h"
+#include "cald/param/sparse_cholesky.h"
 
 namespace cald::param_detail {
 
@@ -63,13 +64,37 @@ Eigen::MatrixXd solve_harmonic(const Topology& topology, const Eigen::VectorXd& 
     }
     if (count == 0) return x;
 
+    // Each part of the free vertices needs a fixed neighbour, or its system is singular. That
+    // is checked on the graph: the factorization's pivots only tell it up to rounding.
+    const auto& edges = topology.edges();
+    {
+        DisjointSets parts(role.size());
+        for (Eigen::Index e = 0; e < edges.rows(); ++e) {
+            const int a = edges(e, 0), b = edges(e, 1);
+            if (role[a] == Role::free && role[b] == Role::free) parts.unite(a, b);
+        }
+        std::vector<char> anchored(role.size(), 0);
+        for (Eigen::Index e = 0; e < edges.rows(); ++e) {
+            const int a = edges(e, 0), b = edges(e, 1);
+            if (role[a] == Role::free && role[b] == Role::fixed) anchored[parts.find(a)] = 1;
+            if (role[b] == Role::free && role[a] == Role::fixed) anchored[parts.find(b)] = 1;
+        }
+        for (std::size_t v = 0; v < role.size(); ++v) {
+            if (role[v] == Role::free && anchored[parts.find(v)] == 0) {
+                throw NumericalError("solve_harmonic: the " + std::to_string(count) +
+                                     "-unknown Laplacian system is singular: the free part "
+                                     "holding vertex " +
+                                     std::to_string(v) + " has no fixed neighbour");
+            }
+        }
+    }
+
     std::vector<Eigen::Triplet<double>> triplets;
     triplets.reserve(static_cast<std::size_t>(topology.num_edges()) * 4);
     Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(count, columns);
     for (Eigen::Index v = 0; v < n; ++v) {
         if (unknown[v] >= 0) rhs.row(unknown[v]) = extra_rhs.row(v);
     }
-    const auto& edges = topology.edges();
     for (Eigen::Index e = 0; e < edges.rows(); ++e) {
         const int a = edges(e, 0), b = edges(e, 1);
         if (role[a] == Role::dropped || role[b] == Role::dropped) continue;
@@ -88,15 +113,14 @@ Eigen::MatrixXd solve_harmonic(const Topology& topology, const Eigen::VectorXd& 
     }
     Eigen::SparseMatrix<double> A(count, count);
     A.setFromTriplets(triplets.begin(), triplets.end());
-    Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> solver;
-    solver.compute(A);
-    if (solver.info() != Eigen::Success) {
+    const SparseCholesky solver(A);
+    if (!solver.ok()) {
         throw NumericalError("solve_harmonic: the " + std::to_string(count) +
-                             "-unknown Laplacian system is not positive definite (a part of the "
-                             "mesh has no fixed vertex)");
+                             "-unknown Laplacian system could not be factored (not positive "
+                             "definite to rounding)");
     }
     const Eigen::MatrixXd solution = solver.solve(rhs);
-    if (solver.info() != Eigen::Success || !solution.allFinite()) {
+    if (!solution.allFinite()) {
         throw NumericalError("solve_harmonic: the Laplacian solve gave non-finite values");
     }
     for (Eigen::Index v = 0; v < n; ++v) {

@@ -22,7 +22,8 @@ enum class Role : unsigned char { free, fixed, dropped };
 /// that are not dropped, with x_j = value_j at fixed vertices. Returns x (values of fixed
 /// vertices copied, dropped vertices 0). CHOLMOD factors the (symmetric positive definite)
 /// system.
-/// \throw NumericalError if the factorization fails (a free part with no fixed neighbour)
+/// \throw NumericalError if a part of the free vertices has no fixed neighbour (naming one of
+/// its vertices), or the factorization fails
 [[nodiscard]] Eigen::VectorXd solve_harmonic(const Topology& topology,
                                              const Eigen::VectorXd& weights,
                                              const std::vector<Role>& role,

@@ -1,0 +1,66 @@
+#pragma once
+// One sparse Cholesky factorization of a symmetric positive definite matrix, solved with many
+// times: the harmonic and Tutte systems (harmonic.h) and the Sobolev metric of the authalic
+// descent (authalic.h).
+//
+// Based on: Chen, Davis, Hager & Rajamanickam 2008 (CHOLMOD), through Eigen's wrapper.
+//
+// - The numeric factorization is supernodal (dense BLAS-3 blocks). Measured on a subdivided
+//   hippocampus with Debian's OpenBLAS on one thread, against CHOLMOD's simplicial one: 0.95 s
+//   against 2.14 s at 256k vertices, 0.30 s against 0.95 s at 64k; in the authalic map at 1M
+//   vertices the factorisation went 28.9 s -> 12.9 s (its nested-dissection analysis, 7 s, is
+//   now the larger part).
+// - Below a million entries or so the factor is then converted to a simplicial LL' (CHOLMOD's
+//   final_super = 0), whose solves need no BLAS: with three right-hand sides 1.4x faster at 64k
+//   vertices, about the same at 256k. On the largest meshes the conversion, which holds both
+//   forms at once, would raise the peak memory (1M vertices: 1938 -> 2083 MiB), so the caller
+//   chooses.
+// - The BLAS is held to one thread while CHOLMOD runs. A threaded OpenBLAS splits its blocks by
+//   its thread count, and the factor then differs in the last bits between 1 and 2 threads
+//   (measured: 6.3109220630324678 against ...732 in one solution entry); cald promises the same
+//   output for any thread count. Where the BLAS is not OpenBLAS (Debian's reference BLAS, which
+//   is single-threaded), nothing is changed. An OpenMP build of OpenBLAS follows OpenMP's thread
+//   count instead, and is not held.
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <memory>
+
+namespace cald::param_detail {
+
+class SparseCholesky {
+  public:
+    enum class Ordering {
+        /// CHOLMOD's default: AMD, then METIS where AMD fills in much, keeping the better.
+        automatic,
+        /// CHOLMOD's nested dissection alone: on large meshes (over about 200k vertices) the AMD
+        /// attempt is wasted time and memory (at 1M vertices, AMD's factor holds 111M entries
+        /// against 63M).
+        nested_dissection,
+    };
+
+    enum class Solves {
+        simplicial,  ///< convert the factor after factoring: faster solves, more peak memory
+        supernodal,  ///< keep it as it is
+    };
+
+    /// Analyses and factors `matrix` (its lower triangle is read). ok() tells whether it was
+    /// positive definite.
+    explicit SparseCholesky(const Eigen::SparseMatrix<double>& matrix,
+                            Ordering ordering = Ordering::automatic,
+                            Solves solves = Solves::simplicial);
+    ~SparseCholesky();
+    SparseCholesky(const SparseCholesky&) = delete;
+    SparseCholesky& operator=(const SparseCholesky&) = delete;
+
+    [[nodiscard]] bool ok() const { return ok_; }
+    /// The solution of matrix * x = rhs, one column per right-hand side. \pre ok()
+    [[nodiscard]] Eigen::MatrixXd solve(const Eigen::MatrixXd& rhs) const;
+
+  private:
+    struct Factor;  // CHOLMOD's, kept out of this header
+    std::unique_ptr<Factor> factor_;
+    bool ok_ = false;
+};
+
+}  // namespace cald::param_detail

@@ -1,0 +1,100 @@
+#include "cald/param/sparse_cholesky.h"
+
+#include <dlfcn.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/SparseCholesky>
+#include <vector>
+
+#include "cald/core/geometry.h"
+#include "cald/core/shapes.h"
+
+namespace cald {
+namespace {
+
+using param_detail::SparseCholesky;
+
+/// The positive cotangent Laplacian of an icosphere plus its lumped mass: the kind of system the
+/// maps solve.
+Eigen::SparseMatrix<double> laplacian_plus_mass(int subdivisions) {
+    const TriMesh m = icosphere(subdivisions);
+    const Eigen::Matrix<double, Eigen::Dynamic, 3> cot = corner_cotangents(m);
+    std::vector<Eigen::Triplet<double>> t;
+    for (Eigen::Index f = 0; f < m.num_faces(); ++f) {
+        for (int k = 0; k < 3; ++k) {
+            const double w = std::max(0.5 * cot(f, k), 0.05);
+            const int a = m.F(f, (k + 1) % 3), b = m.F(f, (k + 2) % 3);
+            t.emplace_back(a, a, w + 1e-3);
+            t.emplace_back(b, b, w);
+            t.emplace_back(a, b, -w);
+            t.emplace_back(b, a, -w);
+        }
+    }
+    Eigen::SparseMatrix<double> A(m.num_vertices(), m.num_vertices());
+    A.setFromTriplets(t.begin(), t.end());
+    return A;
+}
+
+Eigen::MatrixXd right_hand_sides(Eigen::Index n) {
+    Eigen::MatrixXd b(n, 3);
+    for (Eigen::Index i = 0; i < n; ++i) {
+        b(i, 0) = 1.0;
+        b(i, 1) = std::sin(0.37 * static_cast<double>(i));
+        b(i, 2) = static_cast<double>(i % 7) - 3.0;
+    }
+    return b;
+}
+
+TEST(SparseCholesky, SolvesAsEigensOwnFactorisationDoes) {
+    const Eigen::SparseMatrix<double> A = laplacian_plus_mass(3);
+    const Eigen::MatrixXd b = right_hand_sides(A.rows());
+    Eigen::SimplicialLLT<Eigen::SparseMatrix<double>> reference(A);
+    const Eigen::MatrixXd expected = reference.solve(b);
+    for (auto ordering :
+         {SparseCholesky::Ordering::automatic, SparseCholesky::Ordering::nested_dissection}) {
+        for (auto solves :
+             {SparseCholesky::Solves::simplicial, SparseCholesky::Solves::supernodal}) {
+            const SparseCholesky solver(A, ordering, solves);
+            ASSERT_TRUE(solver.ok());
+            const Eigen::MatrixXd x = solver.solve(b);
+            EXPECT_LT((x - expected).cwiseAbs().maxCoeff(), 1e-9 * expected.cwiseAbs().maxCoeff());
+            EXPECT_LT((A * x - b).cwiseAbs().maxCoeff(), 1e-9);
+        }
+    }
+}
+
+TEST(SparseCholesky, RefusesAMatrixThatIsNotPositiveDefinite) {
+    Eigen::SparseMatrix<double> A = laplacian_plus_mass(1);
+    A.coeffRef(5, 5) = -1.0;
+    EXPECT_FALSE(SparseCholesky(A).ok());
+}
+
+// With a threaded OpenBLAS under CHOLMOD, a factor made with its threads differs in the last
+// bits from one made on one thread; the solver holds the BLAS to one thread and gives it back.
+TEST(SparseCholesky, SameBitsWhateverTheBlasThreadCount) {
+    using Set = void (*)(int);
+    using Get = int (*)();
+    const auto set = reinterpret_cast<Set>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+    const auto get = reinterpret_cast<Get>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+    if (set == nullptr || get == nullptr) GTEST_SKIP() << "the BLAS under CHOLMOD is not OpenBLAS";
+    const int original = get();
+    // Large enough for OpenBLAS to split its blocks between threads (40,962 vertices).
+    const Eigen::SparseMatrix<double> A = laplacian_plus_mass(6);
+    const Eigen::MatrixXd b = right_hand_sides(A.rows());
+    std::vector<Eigen::MatrixXd> solutions;
+    for (int threads : {1, 2, 4}) {
+        set(threads);
+        const SparseCholesky solver(A, SparseCholesky::Ordering::automatic,
+                                    SparseCholesky::Solves::supernodal);
+        ASSERT_TRUE(solver.ok());
+        solutions.push_back(solver.solve(b));
+        EXPECT_EQ(get(), threads) << "the solver did not give the BLAS its thread count back";
+    }
+    set(original);
+    for (std::size_t k = 1; k < solutions.size(); ++k) {
+        EXPECT_TRUE(solutions[k] == solutions[0]) << "BLAS thread count " << (k == 1 ? 2 : 4);
+    }
+}
+
+}  // namespace
+}  // namespace cald
