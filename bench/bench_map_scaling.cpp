@@ -206,6 +206,7 @@ int child_main(int fd, const std::filesystem::path& path, Eigen::Index min_verti
             report.put("seconds", seconds_since(start));
             report.put("start_s", r.seconds_start);
             report.put("factor_s", r.seconds_factor);
+            report.put("factor_wait_s", r.seconds_factor_wait);
             report.put("optimise_s", r.seconds_optimise);
             report.put("iterations", r.iterations);
             report.put("converged", r.converged ? 1.0 : 0.0);
@@ -354,7 +355,8 @@ const Column kColumns[] = {
     {"threads", "thr", "threads", 3},
     {"seconds", "sec", "s", 8},
     {"start_s", "start", "start s", 7},
-    {"factor_s", "factor", "factor s", 7},
+    {"factor_s", "factor", "factor s (beside the start)", 7},
+    {"factor_wait_s", "fwait", "factor wait s", 6},
     {"optimise_s", "optim", "optimise s", 8},
     {"iterations", "it", "it", 5},
     {"converged", "cv", "converged", 3},
@@ -384,6 +386,7 @@ std::map<std::string, Cell> cells(const std::string& name, const std::string& me
     c["seconds"] = fixed(number(child, "seconds"), 2);
     c["start_s"] = fixed(number(child, "start_s"), 2);
     c["factor_s"] = fixed(number(child, "factor_s"), 2);
+    c["factor_wait_s"] = fixed(number(child, "factor_wait_s"), 2);
     c["optimise_s"] = fixed(number(child, "optimise_s"), 2);
     c["iterations"] = integer(number(child, "iterations"));
     c["converged"] = flag(number(child, "converged"));

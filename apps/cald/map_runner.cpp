@@ -148,11 +148,9 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
     j["reoriented"] = run.reoriented;
     if (request.method == "authalic") {
         const AuthalicResult& a = run.authalic;
-        j["seconds"] = {{"read", run.seconds_read},
-                        {"initial", a.seconds_start},
-                        {"factor", a.seconds_factor},
-                        {"optimise", a.seconds_optimise},
-                        {"total", seconds_total}};
+        j["seconds"] = {{"read", run.seconds_read},       {"initial", a.seconds_start},
+                        {"factor", a.seconds_factor},     {"factor_wait", a.seconds_factor_wait},
+                        {"optimise", a.seconds_optimise}, {"total", seconds_total}};
         j["iterations"] = a.iterations;
         j["converged"] = a.converged;
         if (a.start_projection == "progressive") {

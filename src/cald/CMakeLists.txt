@@ -77,7 +77,7 @@ add_library(cald_param
     param/vertex_fan.cpp)
 add_library(cald::param ALIAS cald_param)
 target_link_libraries(cald_param PUBLIC cald_core cald_sh
-    PRIVATE CHOLMOD::CHOLMOD OpenMP::OpenMP_CXX ${CMAKE_DL_LIBS} cald_warnings)
+    PRIVATE CHOLMOD::CHOLMOD OpenMP::OpenMP_CXX Threads::Threads ${CMAKE_DL_LIBS} cald_warnings)
 
 add_library(cald_remesh
     remesh/geometry_image.cpp

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/SparseCholesky>
+#include <thread>
 #include <vector>
 
 #include "cald/core/geometry.h"
@@ -93,6 +94,39 @@ TEST(SparseCholesky, SameBitsWhateverTheBlasThreadCount) {
     set(original);
     for (std::size_t k = 1; k < solutions.size(); ++k) {
         EXPECT_TRUE(solutions[k] == solutions[0]) << "BLAS thread count " << (k == 1 ? 2 : 4);
+    }
+}
+
+// Two factorisations at once (authalic_map factors its metric beside the start's level
+// descents): the BLAS stays on one thread until the last of them ends, then gets its count back.
+TEST(SparseCholesky, ConcurrentFactorisationsKeepOneBlasThread) {
+    using Set = void (*)(int);
+    using Get = int (*)();
+    const auto set = reinterpret_cast<Set>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+    const auto get = reinterpret_cast<Get>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+    if (set == nullptr || get == nullptr) GTEST_SKIP() << "the BLAS under CHOLMOD is not OpenBLAS";
+    const int original = get();
+    const Eigen::SparseMatrix<double> A = laplacian_plus_mass(6);
+    const Eigen::MatrixXd b = right_hand_sides(A.rows());
+    set(1);
+    const Eigen::MatrixXd expected =
+        SparseCholesky(A, SparseCholesky::Ordering::automatic, SparseCholesky::Solves::supernodal)
+            .solve(b);
+    set(2);
+    std::vector<Eigen::MatrixXd> solutions(4);
+    std::vector<std::thread> threads;
+    for (std::size_t k = 0; k < solutions.size(); ++k) {
+        threads.emplace_back([&, k] {
+            const SparseCholesky solver(A, SparseCholesky::Ordering::automatic,
+                                        SparseCholesky::Solves::supernodal);
+            solutions[k] = solver.solve(b);
+        });
+    }
+    for (std::thread& t : threads) t.join();
+    EXPECT_EQ(get(), 2);
+    set(original);
+    for (std::size_t k = 0; k < solutions.size(); ++k) {
+        EXPECT_TRUE(solutions[k] == expected) << "factorisation " << k;
     }
 }
 

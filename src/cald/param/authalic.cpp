@@ -8,8 +8,13 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <future>
+#include <memory>
 #include <numbers>
 #include <string>
+#if defined(__GLIBC__)
+#include <malloc.h>  // malloc_trim
+#endif
 
 #include "cald/core/errors.h"
 #include "cald/core/geometry.h"
@@ -35,22 +40,23 @@ double dot(const Vertices& a, const Vertices& b) { return (a.array() * b.array()
 /// of Yueh et al. 2019 does, was tried: it took more iterations on the shared meshes.)
 Eigen::SparseMatrix<double> sobolev_metric(const TriMesh& mesh, const Eigen::VectorXd& area,
                                            double shift) {
+    // Only the lower triangle, which is all CHOLMOD reads, with the diagonal summed apart: 3
+    // entries a face instead of 12 (at 1M vertices the triplets were 384 MB).
     const auto n = mesh.num_vertices();
+    Eigen::VectorXd diagonal = shift * lumped_vertex_areas(mesh, area);
     std::vector<Eigen::Triplet<double>> t;
-    t.reserve(static_cast<std::size_t>(mesh.num_faces() * 12 + n));
+    t.reserve(static_cast<std::size_t>(mesh.num_faces() * 3 + n));
     const Eigen::Matrix<double, Eigen::Dynamic, 3> cot = corner_cotangents(mesh);
     for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
         for (int k = 0; k < 3; ++k) {
             const double w = std::max(0.5 * cot(f, k), 0.05);
             const int a = mesh.F(f, (k + 1) % 3), b = mesh.F(f, (k + 2) % 3);
-            t.emplace_back(a, a, w);
-            t.emplace_back(b, b, w);
-            t.emplace_back(a, b, -w);
-            t.emplace_back(b, a, -w);
+            diagonal(a) += w;
+            diagonal(b) += w;
+            t.emplace_back(std::max(a, b), std::min(a, b), -w);
         }
     }
-    const Eigen::VectorXd mass = lumped_vertex_areas(mesh, area);
-    for (Eigen::Index v = 0; v < n; ++v) t.emplace_back(v, v, shift * mass(v));
+    for (Eigen::Index v = 0; v < n; ++v) t.emplace_back(v, v, diagonal(v));
     Eigen::SparseMatrix<double> L(n, n);
     L.setFromTriplets(t.begin(), t.end());
     return L;
@@ -80,8 +86,41 @@ void check_options(const AuthalicOptions& options, const std::string& function) 
     }
 }
 
+struct FactoredMetric {
+    std::unique_ptr<param_detail::SparseCholesky> factor;
+    double seconds = 0.0;
+};
+
+/// The metric of the descent factored. It depends on the object alone, not on the map.
+FactoredMetric factor_metric(const TriMesh& object, double shift, const std::string& function) {
+    const auto t0 = Clock::now();
+    Eigen::VectorXd area = face_areas(object);
+    area *= 4.0 * std::numbers::pi / area.sum();
+    // CHOLMOD's default ordering tries AMD, then METIS where AMD fills in much, and keeps the
+    // better. On large meshes nested dissection wins, and the AMD attempt is wasted: at 256k
+    // vertices (a subdivided hippocampus) AMD's factor holds 22.8M entries against nested
+    // dissection's 13.6M, and at 1M 111M against 63M (1.9 GiB of memory). Below, AMD's cheaper
+    // analysis wins (at 64k: 0.03 s against 0.3 s). There too the factor stays supernodal, since
+    // converting it for the solves would take the peak memory at 1M above 2 GiB.
+    using param_detail::SparseCholesky;
+    const bool large = object.num_vertices() >= 200000;
+    FactoredMetric m;
+    m.factor = std::make_unique<SparseCholesky>(
+        sobolev_metric(object, area, shift),
+        large ? SparseCholesky::Ordering::nested_dissection : SparseCholesky::Ordering::automatic,
+        large ? SparseCholesky::Solves::supernodal : SparseCholesky::Solves::simplicial);
+    if (!m.factor->ok()) {
+        throw NumericalError(function + ": the Sobolev metric of the " +
+                             std::to_string(object.num_vertices()) +
+                             "-vertex mesh could not be factored");
+    }
+    m.seconds = seconds_since(t0);
+    return m;
+}
+
 void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
-             AuthalicResult& result, const std::string& function);
+             const param_detail::SparseCholesky& metric, AuthalicResult& result,
+             const std::string& function);
 
 }  // namespace
 
@@ -90,6 +129,19 @@ AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& op
     AuthalicResult result;
     const TriMesh& object = mesh.mesh();
     const auto t0 = Clock::now();
+    // The metric is factored on a second thread while the start is built: the collapse
+    // hierarchy and the vertex splits are serial. (The start's level descents run their energy
+    // loops on two threads too, so for a while there are three.)
+    auto metric = std::async(std::launch::async, [&object, &options] {
+        FactoredMetric m = factor_metric(object, options.preconditioner_shift, "authalic_map");
+#if defined(__GLIBC__)
+        // The factorisation's temporaries (the ordering's graphs, the assembly) were freed in
+        // this thread's malloc arena, which the descent's thread does not draw on: handed back
+        // to the system, they are not counted twice (1M vertices: peak RSS 2188 -> 1942 MiB).
+        malloc_trim(0);
+#endif
+        return m;
+    });
     Vertices x;
     if (options.start_method == AuthalicStart::progressive) {
         ProgressiveMapOptions o = options.progressive;
@@ -111,7 +163,11 @@ AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& op
     }
     result.initial_metrics = distortion_metrics(object, x);
     result.seconds_start = seconds_since(t0);
-    descend(object, std::move(x), options, result, "authalic_map");
+    const auto t1 = Clock::now();
+    const FactoredMetric factored = metric.get();
+    result.seconds_factor = factored.seconds;
+    result.seconds_factor_wait = seconds_since(t1);
+    descend(object, std::move(x), options, *factored.factor, result, "authalic_map");
     return result;
 }
 
@@ -133,36 +189,21 @@ AuthalicResult authalic_descent(const TriMesh& object, Vertices start,
     AuthalicResult result;
     result.start_projection = "given";
     result.initial_metrics = distortion_metrics(object, start);
-    descend(object, std::move(start), options, result, "authalic_descent");
+    const FactoredMetric factored =
+        factor_metric(object, options.preconditioner_shift, "authalic_descent");
+    result.seconds_factor = factored.seconds;
+    result.seconds_factor_wait = factored.seconds;
+    descend(object, std::move(start), options, *factored.factor, result, "authalic_descent");
     return result;
 }
 
 namespace {
 
 void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
-             AuthalicResult& result, const std::string& function) {
-    auto t0 = Clock::now();
+             const param_detail::SparseCholesky& metric, AuthalicResult& result,
+             const std::string& function) {
     const AuthalicEnergy energy(object, options.shape_weight);
-    // CHOLMOD's default ordering tries AMD, then METIS where AMD fills in much, and keeps the
-    // better. On large meshes nested dissection wins, and the AMD attempt is wasted: at 256k
-    // vertices (a subdivided hippocampus) AMD's factor holds 22.8M entries against nested
-    // dissection's 13.6M, and at 1M 111M against 63M (1.9 GiB of memory). Below, AMD's cheaper
-    // analysis wins (at 64k: 0.03 s against 0.3 s). There too the factor stays supernodal, since
-    // converting it for the solves would take the peak memory at 1M above 2 GiB.
-    using param_detail::SparseCholesky;
-    const bool large = object.num_vertices() >= 200000;
-    const SparseCholesky metric(
-        sobolev_metric(object, energy.object_areas(), options.preconditioner_shift),
-        large ? SparseCholesky::Ordering::nested_dissection : SparseCholesky::Ordering::automatic,
-        large ? SparseCholesky::Solves::supernodal : SparseCholesky::Solves::simplicial);
-    if (!metric.ok()) {
-        throw NumericalError(function + ": the Sobolev metric of the " +
-                             std::to_string(object.num_vertices()) +
-                             "-vertex mesh could not be factored");
-    }
-    result.seconds_factor = seconds_since(t0);
-
-    t0 = Clock::now();
+    const auto t0 = Clock::now();
     Vertices g;
     double e = energy.value_and_gradient(x, g);
     const auto precondition = [&](const Vertices& v) -> Vertices { return metric.solve(v); };

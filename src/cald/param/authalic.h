@@ -8,7 +8,8 @@
 // 2. Minimise the energy of authalic_energy.h over the points on the sphere by L-BFGS (Nocedal
 //    1980), preconditioned by the object's positive cotangent Laplacian plus its mass matrix, a
 //    Sobolev metric (Neuberger 1997; Kovalsky, Galun & Lipman 2016 use the same proxy). The
-//    Laplacian is factored once by CHOLMOD (sparse_cholesky.h) and each iteration costs one solve
+//    Laplacian is factored once by CHOLMOD (sparse_cholesky.h; on a second thread while the
+//    start is built, since it depends on the object alone) and each iteration costs one solve
 //    with three right-hand sides (P^-1 of the new gradient; the two-loop's P^-1 q and the scale of
 //    the initial inverse Hessian follow from the P^-1 y kept with each pair).
 // 3. Every trial step is retracted to the sphere and accepted only if the energy is finite (no
@@ -100,7 +101,11 @@ struct AuthalicResult {
     /// were halved instead.
     std::size_t folding_steps_refused = 0;
     std::size_t restarts = 0;  ///< L-BFGS memory dropped after a non-descent direction
-    double seconds_start = 0.0, seconds_factor = 0.0, seconds_optimise = 0.0;
+    double seconds_start = 0.0, seconds_optimise = 0.0;
+    /// The factorisation of the descent's metric. authalic_map makes it on a second thread while
+    /// the start is built, so its seconds overlap seconds_start; seconds_factor_wait is the part
+    /// after the start (stages that add up to the whole: start, factor_wait, optimise).
+    double seconds_factor = 0.0, seconds_factor_wait = 0.0;
 };
 
 /// \throw InvalidArgumentError if an option is out of range

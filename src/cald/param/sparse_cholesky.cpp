@@ -5,25 +5,29 @@
 #include <dlfcn.h>
 
 #include <Eigen/CholmodSupport>
+#include <mutex>
 
 namespace cald::param_detail {
 namespace {
 
-/// OpenBLAS held to one thread for the life of the guard, then given back its thread count. The
+/// OpenBLAS held to one thread while any guard lives (factorisations may run on two threads at
+/// once: authalic.h factors its metric beside the start), then given back its thread count. The
 /// functions are looked up at run time, since the BLAS under CHOLMOD is chosen by the system
 /// (Debian's alternatives), not at link time.
 class OneBlasThread {
   public:
     OneBlasThread() {
-        static const Functions functions = find();
-        set_ = functions.set;
-        if (set_ != nullptr && functions.get != nullptr) {
-            previous_ = functions.get();
-            if (previous_ != 1) set_(1);
+        State& s = state();
+        const std::lock_guard<std::mutex> lock(s.mutex);
+        if (s.holders++ == 0 && s.set != nullptr && s.get != nullptr) {
+            s.previous = s.get();
+            if (s.previous != 1) s.set(1);
         }
     }
     ~OneBlasThread() {
-        if (set_ != nullptr && previous_ > 1) set_(previous_);
+        State& s = state();
+        const std::lock_guard<std::mutex> lock(s.mutex);
+        if (--s.holders == 0 && s.set != nullptr && s.previous != 1) s.set(s.previous);
     }
     OneBlasThread(const OneBlasThread&) = delete;
     OneBlasThread& operator=(const OneBlasThread&) = delete;
@@ -31,16 +35,17 @@ class OneBlasThread {
   private:
     using Set = void (*)(int);
     using Get = int (*)();
-    struct Functions {
-        Set set = nullptr;
-        Get get = nullptr;
+    struct State {
+        std::mutex mutex;
+        Set set = reinterpret_cast<Set>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+        Get get = reinterpret_cast<Get>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+        int holders = 0;
+        int previous = 1;
     };
-    static Functions find() {
-        return {reinterpret_cast<Set>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")),
-                reinterpret_cast<Get>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"))};
+    static State& state() {
+        static State s;
+        return s;
     }
-    Set set_ = nullptr;
-    int previous_ = 1;
 };
 
 }  // namespace

@@ -79,15 +79,18 @@ Eigen::Vector3d VertexFan::descend(Eigen::Vector3d p, double area, int steps,
     double e = value(p, &g, area);
     if (!std::isfinite(e)) return p;
     double worst = keep_worst ? worst_ratio(p) : 0.0;
+    double move = 0.0;  // the last accepted move; the next first trial is twice as long
     for (int step = 0; step < steps; ++step) {
         const double gn = g.norm();
         if (!(gn > 0.0)) break;
-        // The first trial moves p by half the fan's mean radius: a point put in beside a
-        // neighbour must be able to leave it in one step. Folding trials are infinite and
-        // halved.
+        // The first trial of the first step moves p by half the fan's mean radius: a point put
+        // in beside a neighbour must be able to leave it in one step. Later steps start from
+        // twice the last move, so that a vertex near its best point does not halve its way down
+        // from the radius at every step. Folding trials are infinite and halved.
         double radius = 0.0;
         for (const FanFace& f : faces_) radius += (point(f.b) - p).norm();
-        double t = 0.5 * radius / static_cast<double>(faces_.size()) / gn;
+        const double reach = 0.5 * radius / static_cast<double>(faces_.size());
+        double t = (move > 0.0 ? std::min(reach, 2.0 * move) : reach) / gn;
         bool moved = false;
         // Plain decrease rather than Armijo's: next to a nearly flat face the barrier's
         // gradient is so large (1e31 was seen) that the linear model asks for more decrease
@@ -95,19 +98,23 @@ Eigen::Vector3d VertexFan::descend(Eigen::Vector3d p, double area, int steps,
         // would pass.
         // With keep_worst, the first trial that lowers the energy but also the worst ratio
         // ends the descent: along -g that face only shrinks, at any shorter step too.
+        // Each trial's gradient comes with its energy: most first trials are accepted.
         bool lowers_worst = false;
+        Eigen::Vector3d gq;
         for (int halving = 0; halving < 80; ++halving, t *= 0.5) {
             const Eigen::Vector3d q = (p - t * g).normalized();
-            const double eq = value(q, nullptr, area);
+            const double eq = value(q, &gq, area);
             if (!(eq < e) || !positive(q)) continue;
             const double worst_q = keep_worst ? worst_ratio(q) : 0.0;
             if (worst_q < worst) {
                 lowers_worst = true;
                 break;
             }
-            e = value(q, &g, area);
+            e = eq;
+            g = gq;
             p = q;
             worst = worst_q;
+            move = t * gn;
             moved = true;
             break;
         }
