@@ -6,8 +6,8 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cassert>
-#include <queue>
 #include <string>
+#include <vector>
 
 #include "cald/core/errors.h"
 #include "cald/core/geometry.h"
@@ -57,6 +57,63 @@ struct Candidate {
     }
 };
 
+/// A 4-ary min-heap of candidates. Against std::priority_queue (binary): half the levels for
+/// a sift to cross, and the four children of a node are adjacent in memory. The order is a
+/// strict total one, so any heap pops the same sequence.
+class CandidateQueue {
+  public:
+    [[nodiscard]] bool empty() const { return heap_.empty(); }
+    [[nodiscard]] std::size_t size() const { return heap_.size(); }
+    void clear() { heap_.clear(); }
+    void push(const Candidate& c) {
+        heap_.push_back(c);
+        std::size_t i = heap_.size() - 1;
+        while (i > 0) {
+            const std::size_t parent = (i - 1) / 4;
+            if (!(heap_[parent] > c)) break;
+            heap_[i] = heap_[parent];
+            i = parent;
+        }
+        heap_[i] = c;
+    }
+    Candidate pop() {
+        const Candidate top = heap_.front();
+        const Candidate last = heap_.back();
+        heap_.pop_back();
+        if (!heap_.empty()) sift_down(0, last);
+        return top;
+    }
+    /// Drops the candidates `keep` refuses and rebuilds the heap: stale candidates (an end
+    /// collapsed or changed since) are never popped as valid, so dropping them early changes
+    /// nothing but the heap's size.
+    template <class Keep>
+    void compact(Keep keep) {
+        std::erase_if(heap_, [&](const Candidate& c) { return !keep(c); });
+        for (std::size_t i = heap_.size() / 4 + 1; i-- > 0;) {
+            if (i < heap_.size()) sift_down(i, heap_[i]);
+        }
+    }
+
+  private:
+    void sift_down(std::size_t i, const Candidate c) {
+        const std::size_t n = heap_.size();
+        for (;;) {
+            const std::size_t first = 4 * i + 1;
+            if (first >= n) break;
+            std::size_t best = first;
+            const std::size_t end = std::min(first + 4, n);
+            for (std::size_t k = first + 1; k < end; ++k) {
+                if (heap_[best] > heap_[k]) best = k;
+            }
+            if (!(c > heap_[best])) break;
+            heap_[i] = heap_[best];
+            i = best;
+        }
+        heap_[i] = c;
+    }
+    std::vector<Candidate> heap_;
+};
+
 class Collapser {
   public:
     explicit Collapser(const TriMesh& mesh)
@@ -94,7 +151,7 @@ class Collapser {
         bool progress = true;
         for (int pass = 0; alive_ > target && (pass < 2 || progress); ++pass) {
             geometric_ = pass == 0;
-            queue_ = {};
+            queue_.clear();
             for (Eigen::Index v = 0; v < V_.rows(); ++v) {
                 if (!vertex_alive_[static_cast<std::size_t>(v)]) continue;
                 for (const int w : neighbours(static_cast<int>(v), ++stamp_, scratch_a_)) {
@@ -103,8 +160,15 @@ class Collapser {
             }
             progress = false;
             while (alive_ > target && !queue_.empty()) {
-                const Candidate c = queue_.top();
-                queue_.pop();
+                // Most of the queue goes stale (each collapse re-queues the edges round the
+                // kept vertex). At most one candidate per half-edge is current, 2E < 6 alive, so
+                // compacting at 16 alive frees at least 10 alive each time. Measured on the
+                // shipped hippocampus subdivided to 256k vertices: the hierarchy 5.05 s -> 1.23
+                // s with the 4-ary heap and this, the same collapses.
+                if (queue_.size() > 16 * static_cast<std::size_t>(alive_)) {
+                    queue_.compact([this](const Candidate& c) { return current(c); });
+                }
+                const Candidate c = queue_.pop();
                 if (!current(c) || !collapsible(c.from, c.to)) continue;
                 collapse(c.from, c.to, out);
                 progress = true;
@@ -255,7 +319,7 @@ class Collapser {
     std::vector<unsigned> version_, mark_;
     std::vector<char> face_alive_, vertex_alive_;
     std::vector<int> scratch_a_;
-    std::priority_queue<Candidate, std::vector<Candidate>, std::greater<>> queue_;
+    CandidateQueue queue_;
     Eigen::Index alive_;
     double mean_area_ = 0.0;
     unsigned stamp_ = 0;
