@@ -153,6 +153,7 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
                         {"optimise", a.seconds_optimise}, {"total", seconds_total}};
         j["iterations"] = a.iterations;
         j["converged"] = a.converged;
+        j["stop_reason"] = a.stop_reason;
         if (a.start_projection == "progressive") {
             j["initial_map"] = {{"chosen_name", "progressive"},
                                 {"levels", a.start_levels},

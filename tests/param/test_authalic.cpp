@@ -311,9 +311,44 @@ TEST(AuthalicMapTest, ZeroIterationsReturnsTheStart) {
     o.max_iterations = 0;
     const AuthalicResult r = authalic_map(mesh, o);
     EXPECT_EQ(r.iterations, 0);
+    EXPECT_EQ(r.stop_reason, "max_iterations");
     EXPECT_EQ(r.points, progressive_sphere_map(mesh).points);
     o.start_method = AuthalicStart::tutte;
     EXPECT_EQ(authalic_map(mesh, o).points, tutte_sphere_map(mesh).points);
+}
+
+TEST(AuthalicMapTest, TheResultSaysWhyTheDescentStopped) {
+    const GenusZeroMesh mesh(banana(2));
+    const AuthalicResult done = authalic_map(mesh);
+    EXPECT_TRUE(done.converged);
+    EXPECT_TRUE(done.stop_reason == "tolerance" || done.stop_reason == "stall") << done.stop_reason;
+    AuthalicOptions o;
+    o.max_iterations = 3;
+    const AuthalicResult cut = authalic_map(mesh, o);
+    EXPECT_FALSE(cut.converged);
+    EXPECT_EQ(cut.iterations, 3);
+    EXPECT_EQ(cut.stop_reason, "max_iterations");
+}
+
+TEST(AuthalicDescentTest, ACertifiedStartTheEnergyRefusesIsReturnedWithItsReason) {
+    // A tetrahedron on the sphere whose face (0, 1, 2) holds the northern hemisphere: three
+    // corners 1e-12 above the equator, positive to the certificate, but its chord plane passes
+    // through the centre, which the energy does not admit (authalic_face.h).
+    const TriMesh object = tetrahedron();
+    Vertices start(4, 3);
+    for (int k = 0; k < 3; ++k) {
+        const double angle = 2.0 * std::numbers::pi * k / 3.0;
+        start.row(k) = Eigen::RowVector3d(std::cos(angle), std::sin(angle), 1e-12).normalized();
+    }
+    start.row(3) = Eigen::RowVector3d(0.0, 0.0, -1.0);
+    // The tetrahedron's own orientation decides which way the top face must turn.
+    if (!certify_spherical_map(object.F, start).bijective()) start.col(1).swap(start.col(2));
+    ASSERT_TRUE(certify_spherical_map(object.F, start).bijective());
+    const AuthalicResult r = authalic_descent(object, start);
+    EXPECT_EQ(r.iterations, 0);
+    EXPECT_FALSE(r.converged);
+    EXPECT_EQ(r.stop_reason, "start_not_admitted");
+    EXPECT_EQ(r.points, start);
 }
 
 TEST(AuthalicMapTest, InwardMeshIsMappedWithItsOrientationFixed) {

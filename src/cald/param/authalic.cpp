@@ -221,6 +221,7 @@ void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
     // which the energy does not admit (authalic_face.h): it is returned as it is, unimproved.
     // The progressive start never makes one.
     const int iterations = std::isfinite(e) ? options.max_iterations : 0;
+    result.stop_reason = std::isfinite(e) ? "max_iterations" : "start_not_admitted";
     for (int it = 1; it <= iterations; ++it) {
         // Two-loop recursion with H0 = gamma P^-1.
         Vertices r = pg;
@@ -254,7 +255,10 @@ void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
             d = -pg;
             project_to_tangent(x, d);
             slope = dot(g, d);
-            if (!(slope < 0.0)) break;  // no descent direction: a critical point
+            if (!(slope < 0.0)) {  // no descent direction: a critical point
+                result.stop_reason = "critical_point";
+                break;
+            }
         }
         const double largest = d.rowwise().norm().maxCoeff();
         double step = std::min(1.0, options.max_step / largest);
@@ -275,7 +279,10 @@ void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
                 break;
             }
         }
-        if (!accepted) break;  // the line search found no decrease: converged to rounding
+        if (!accepted) {  // the line search found no decrease: converged to rounding
+            result.stop_reason = "no_decrease";
+            break;
+        }
         Vertices pg_new = precondition(g_new);
         Vertices s = trial - x;
         Vertices y = g_new - g;
@@ -304,10 +311,11 @@ void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
             // less than 1e-6 of itself: a stall, whatever the map.
             const double before = result.history[result.history.size() - 1 - w].energy;
             const double fall = before - e;
-            if (fall <= 1e-6 * std::abs(e) ||
-                (fall <= options.tolerance * std::abs(e) &&
-                 energy.area_value(x) <= 0.01 * 4.0 * std::numbers::pi)) {
+            const bool stall = fall <= 1e-6 * std::abs(e);
+            if (stall || (fall <= options.tolerance * std::abs(e) &&
+                          energy.area_value(x) <= 0.01 * 4.0 * std::numbers::pi)) {
                 result.converged = true;
+                result.stop_reason = stall ? "stall" : "tolerance";
                 break;
             }
         }

@@ -97,6 +97,12 @@ struct AuthalicResult {
     std::vector<AuthalicIteration> history;
     int iterations = 0;
     bool converged = false;  ///< the tolerance was met before max_iterations
+    /// Why the descent stopped: "tolerance" (converged), "stall" (the energy fell by less than
+    /// 1e-6 of itself over the window; also converged), "max_iterations", "no_decrease" (the
+    /// line search found no lower energy: rounding), "critical_point" (no descent direction), or
+    /// "start_not_admitted" (the certified start has a face the energy refuses, authalic_face.h:
+    /// returned as it is; only a given or Tutte start can have one).
+    std::string stop_reason;
     /// Trial steps that would have folded a face (or put its corners on a great circle), and
     /// were halved instead.
     std::size_t folding_steps_refused = 0;
