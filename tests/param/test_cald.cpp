@@ -149,6 +149,32 @@ TEST(HarmonicTest, SystemWithoutAFixedVertexIsANumericalError) {
     }
 }
 
+TEST(HarmonicTest, AFreePartCutOffFromEveryFixedVertexIsNamed) {
+    // Vertex 0 fixed; the last vertex's neighbours dropped, which leaves it a free part of its
+    // own with no fixed neighbour, while the rest of the free vertices are anchored.
+    const TriMesh m = icosphere(2);
+    const Topology topology(m);
+    const auto last = static_cast<int>(m.num_vertices() - 1);
+    std::vector<param_detail::Role> role(static_cast<std::size_t>(m.num_vertices()),
+                                         param_detail::Role::free);
+    role[0] = param_detail::Role::fixed;
+    for (const int w : topology.vertex_neighbors()[static_cast<std::size_t>(last)]) {
+        ASSERT_NE(w, 0);
+        role[static_cast<std::size_t>(w)] = param_detail::Role::dropped;
+    }
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(m.num_vertices());
+    try {
+        (void)param_detail::solve_harmonic(
+            topology, param_detail::inverse_length_weights(m, topology), role, zero, zero);
+        FAIL() << "expected NumericalError";
+    } catch (const NumericalError& e) {
+        EXPECT_NE(std::string(e.what()).find("holding vertex " + std::to_string(last) +
+                                             " has no fixed neighbour"),
+                  std::string::npos)
+            << e.what();
+    }
+}
+
 TEST(HarmonicTest, SolutionStaysBetweenTheFixedValues) {
     // Two vertices of the cube held at 0 and 1: every other value lies between them (the
     // discrete maximum principle, which the latitude of Algorithm 1 relies on).

@@ -7,6 +7,7 @@
 #include <thread>
 #include <vector>
 
+#include "cald/core/errors.h"
 #include "cald/core/geometry.h"
 #include "cald/core/shapes.h"
 
@@ -60,6 +61,12 @@ TEST(SparseCholesky, SolvesAsEigensOwnFactorisationDoes) {
             const Eigen::MatrixXd x = solver.solve(b);
             EXPECT_LT((x - expected).cwiseAbs().maxCoeff(), 1e-9 * expected.cwiseAbs().maxCoeff());
             EXPECT_LT((A * x - b).cwiseAbs().maxCoeff(), 1e-9);
+            // Its lower triangle alone is all it reads (authalic.cpp assembles only that).
+            const Eigen::SparseMatrix<double> lower = A.triangularView<Eigen::Lower>();
+            const SparseCholesky from_lower(lower, ordering, solves);
+            ASSERT_TRUE(from_lower.ok());
+            EXPECT_LT((from_lower.solve(b) - x).cwiseAbs().maxCoeff(),
+                      1e-12 * x.cwiseAbs().maxCoeff());
         }
     }
 }
@@ -67,11 +74,16 @@ TEST(SparseCholesky, SolvesAsEigensOwnFactorisationDoes) {
 TEST(SparseCholesky, RefusesAMatrixThatIsNotPositiveDefinite) {
     Eigen::SparseMatrix<double> A = laplacian_plus_mass(1);
     A.coeffRef(5, 5) = -1.0;
-    EXPECT_FALSE(SparseCholesky(A).ok());
+    for (auto solves : {SparseCholesky::Solves::simplicial, SparseCholesky::Solves::supernodal}) {
+        const SparseCholesky solver(A, SparseCholesky::Ordering::automatic, solves);
+        EXPECT_FALSE(solver.ok());
+        EXPECT_THROW((void)solver.solve(Eigen::MatrixXd::Ones(A.rows(), 1)), NumericalError);
+    }
 }
 
 // With a threaded OpenBLAS under CHOLMOD, a factor made with its threads differs in the last
 // bits from one made on one thread; the solver holds the BLAS to one thread and gives it back.
+// (With the guard disabled this test failed at 2 and 4 threads, on this 40,962-vertex matrix.)
 TEST(SparseCholesky, SameBitsWhateverTheBlasThreadCount) {
     using Set = void (*)(int);
     using Get = int (*)();

@@ -58,8 +58,9 @@ struct Candidate {
 };
 
 /// A 4-ary min-heap of candidates. Against std::priority_queue (binary): half the levels for
-/// a sift to cross, and the four children of a node are adjacent in memory. The order is a
-/// strict total one, so any heap pops the same sequence.
+/// a sift to cross, and the four children of a node are adjacent in memory. Candidates with
+/// the same key (cost, from, to) can differ only in their versions, and then at most one of
+/// them is current; so any heap pops the current candidates in the same sequence.
 class CandidateQueue {
   public:
     [[nodiscard]] bool empty() const { return heap_.empty(); }
@@ -168,6 +169,7 @@ class Collapser {
                 if (queue_.size() > 16 * static_cast<std::size_t>(alive_)) {
                     queue_.compact([this](const Candidate& c) { return current(c); });
                 }
+                if (queue_.empty()) break;
                 const Candidate c = queue_.pop();
                 if (!current(c) || !collapsible(c.from, c.to)) continue;
                 collapse(c.from, c.to, out);

@@ -100,8 +100,9 @@ FactoredMetric factor_metric(const TriMesh& object, double shift, const std::str
     // better. On large meshes nested dissection wins, and the AMD attempt is wasted: at 256k
     // vertices (a subdivided hippocampus) AMD's factor holds 22.8M entries against nested
     // dissection's 13.6M, and at 1M 111M against 63M (1.9 GiB of memory). Below, AMD's cheaper
-    // analysis wins (at 64k: 0.03 s against 0.3 s). There too the factor stays supernodal, since
-    // converting it for the solves would take the peak memory at 1M above 2 GiB.
+    // analysis wins (at 64k: 0.03 s against 0.3 s). Below, too, the factor is converted to a
+    // simplicial one for faster solves; above, it stays supernodal, since the conversion would
+    // take the peak memory at 1M above 2 GiB.
     using param_detail::SparseCholesky;
     const bool large = object.num_vertices() >= 200000;
     FactoredMetric m;
@@ -132,12 +133,14 @@ AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& op
     // The metric is factored on a second thread while the start is built: the collapse
     // hierarchy and the vertex splits are serial. (The start's level descents run their energy
     // loops on two threads too, so for a while there are three.)
-    auto metric = std::async(std::launch::async, [&object, &options] {
+    // (async | deferred: where no thread can be made, the factorisation runs in get().)
+    auto metric = std::async(std::launch::async | std::launch::deferred, [&object, &options] {
         FactoredMetric m = factor_metric(object, options.preconditioner_shift, "authalic_map");
 #if defined(__GLIBC__)
         // The factorisation's temporaries (the ordering's graphs, the assembly) were freed in
-        // this thread's malloc arena, which the descent's thread does not draw on: handed back
-        // to the system, they are not counted twice (1M vertices: peak RSS 2188 -> 1942 MiB).
+        // this thread's malloc arena, which the descent's thread does not draw on. malloc_trim
+        // hands the free pages of every arena back to the system, so they are not counted
+        // twice (1M vertices: peak RSS 2188 -> 1942 MiB).
         malloc_trim(0);
 #endif
         return m;

@@ -96,7 +96,7 @@ struct AuthalicResult {
     MapCertificate certificate;  ///< of the result (always bijective)
     std::vector<AuthalicIteration> history;
     int iterations = 0;
-    bool converged = false;  ///< the tolerance was met before max_iterations
+    bool converged = false;  ///< the tolerance was met, or the descent stalled (stop_reason)
     /// Why the descent stopped: "tolerance" (converged), "stall" (the energy fell by less than
     /// 1e-6 of itself over the window; also converged), "max_iterations", "no_decrease" (the
     /// line search found no lower energy: rounding), "critical_point" (no descent direction), or
@@ -110,7 +110,7 @@ struct AuthalicResult {
     double seconds_start = 0.0, seconds_optimise = 0.0;
     /// The factorisation of the descent's metric. authalic_map makes it on a second thread while
     /// the start is built, so its seconds overlap seconds_start; seconds_factor_wait is the part
-    /// after the start (stages that add up to the whole: start, factor_wait, optimise).
+    /// after the start (start, factor_wait and optimise add up to nearly the whole).
     double seconds_factor = 0.0, seconds_factor_wait = 0.0;
 };
 

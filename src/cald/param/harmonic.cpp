@@ -64,18 +64,21 @@ Eigen::MatrixXd solve_harmonic(const Topology& topology, const Eigen::VectorXd& 
     }
     if (count == 0) return x;
 
-    // Each part of the free vertices needs a fixed neighbour, or its system is singular. That
-    // is checked on the graph: the factorization's pivots only tell it up to rounding.
+    // Each part of the free vertices (joined by edges of positive weight) needs a fixed
+    // neighbour, or its system is singular. That is checked on the graph: the factorization's
+    // pivots only tell it up to rounding.
     const auto& edges = topology.edges();
     {
         DisjointSets parts(role.size());
         for (Eigen::Index e = 0; e < edges.rows(); ++e) {
             const int a = edges(e, 0), b = edges(e, 1);
+            if (!(weights(e) > 0.0)) continue;  // an edge of weight 0 joins nothing
             if (role[a] == Role::free && role[b] == Role::free) parts.unite(a, b);
         }
         std::vector<char> anchored(role.size(), 0);
         for (Eigen::Index e = 0; e < edges.rows(); ++e) {
             const int a = edges(e, 0), b = edges(e, 1);
+            if (!(weights(e) > 0.0)) continue;
             if (role[a] == Role::free && role[b] == Role::fixed) anchored[parts.find(a)] = 1;
             if (role[b] == Role::free && role[a] == Role::fixed) anchored[parts.find(b)] = 1;
         }
@@ -113,7 +116,12 @@ Eigen::MatrixXd solve_harmonic(const Topology& topology, const Eigen::VectorXd& 
     }
     Eigen::SparseMatrix<double> A(count, count);
     A.setFromTriplets(triplets.begin(), triplets.end());
-    const SparseCholesky solver(A);
+    // Solved once (with several right-hand sides): the factor stays supernodal, and large
+    // systems take nested dissection, as the authalic metric does (authalic.cpp).
+    const SparseCholesky solver(A,
+                                count >= 200000 ? SparseCholesky::Ordering::nested_dissection
+                                                : SparseCholesky::Ordering::automatic,
+                                SparseCholesky::Solves::supernodal);
     if (!solver.ok()) {
         throw NumericalError("solve_harmonic: the " + std::to_string(count) +
                              "-unknown Laplacian system could not be factored (not positive "

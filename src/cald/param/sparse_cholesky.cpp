@@ -7,6 +7,8 @@
 #include <Eigen/CholmodSupport>
 #include <mutex>
 
+#include "cald/core/errors.h"
+
 namespace cald::param_detail {
 namespace {
 
@@ -36,9 +38,20 @@ class OneBlasThread {
     using Set = void (*)(int);
     using Get = int (*)();
     struct State {
+        State() {
+            // An OpenMP build of OpenBLAS (openblas_get_parallel() == 2) follows each calling
+            // thread's OpenMP setting, and its set_num_threads sets that of the caller's thread
+            // only: holding it from two threads would leave one of them on one OpenMP thread
+            // for good. It is left alone.
+            const auto parallel =
+                reinterpret_cast<Get>(dlsym(RTLD_DEFAULT, "openblas_get_parallel"));
+            if (parallel != nullptr && parallel() == 2) return;
+            set = reinterpret_cast<Set>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+            get = reinterpret_cast<Get>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+        }
         std::mutex mutex;
-        Set set = reinterpret_cast<Set>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
-        Get get = reinterpret_cast<Get>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+        Set set = nullptr;
+        Get get = nullptr;
         int holders = 0;
         int previous = 1;
     };
@@ -74,15 +87,24 @@ SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& matrix, Orderi
         c.method[0].ordering = CHOLMOD_NESDIS;
     }
     const OneBlasThread one_thread;
-    factor_->llt.compute(matrix);
-    ok_ = factor_->llt.info() == Eigen::Success;
+    // Eigen's wrapper does not look at the analysis' status before factoring, and a failed one
+    // (out of memory) leaves no factor to factor into.
+    factor_->llt.analyzePattern(matrix);
+    if (c.status < CHOLMOD_OK) return;
+    factor_->llt.factorize(matrix);
+    ok_ = c.status >= CHOLMOD_OK && factor_->llt.info() == Eigen::Success;
 }
 
 Eigen::MatrixXd SparseCholesky::solve(const Eigen::MatrixXd& rhs) const {
     // A supernodal factor's solve calls the BLAS (a simplicial one does not; the guard costs
     // two calls).
+    if (!ok_) throw NumericalError("SparseCholesky::solve: there is no factor to solve with");
     const OneBlasThread one_thread;
-    return factor_->llt.solve(rhs);
+    Eigen::MatrixXd x = factor_->llt.solve(rhs);
+    if (factor_->llt.info() != Eigen::Success) {
+        throw NumericalError("SparseCholesky::solve: CHOLMOD's solve failed (out of memory?)");
+    }
+    return x;
 }
 
 }  // namespace cald::param_detail

@@ -10,17 +10,18 @@
 //   against 2.14 s at 256k vertices, 0.30 s against 0.95 s at 64k; in the authalic map at 1M
 //   vertices the factorisation went 28.9 s -> 12.9 s (its nested-dissection analysis, 7 s, is
 //   now the larger part).
-// - Below a million entries or so the factor is then converted to a simplicial LL' (CHOLMOD's
-//   final_super = 0), whose solves need no BLAS: with three right-hand sides 1.4x faster at 64k
-//   vertices, about the same at 256k. On the largest meshes the conversion, which holds both
-//   forms at once, would raise the peak memory (1M vertices: 1938 -> 2083 MiB), so the caller
-//   chooses.
+// - The factor can then be converted to a simplicial LL' (CHOLMOD's final_super = 0), whose
+//   solves need no BLAS: with three right-hand sides 1.4x faster at 64k vertices, about the
+//   same at 256k. The conversion holds both forms at once, which raises the peak memory (the
+//   authalic metric at 1M vertices: 1938 -> 2083 MiB), and pays only for many solves: the
+//   caller chooses (authalic.cpp converts below 200k vertices; a harmonic system, solved once,
+//   is never converted).
 // - The BLAS is held to one thread while CHOLMOD runs. A threaded OpenBLAS splits its blocks by
 //   its thread count, and the factor then differs in the last bits between 1 and 2 threads
 //   (measured: 6.3109220630324678 against ...732 in one solution entry); cald promises the same
 //   output for any thread count. Where the BLAS is not OpenBLAS (Debian's reference BLAS, which
-//   is single-threaded), nothing is changed. An OpenMP build of OpenBLAS follows OpenMP's thread
-//   count instead, and is not held.
+//   is single-threaded), nothing is changed. An OpenMP build of OpenBLAS follows OpenMP's
+//   per-thread setting instead, and is not held (sparse_cholesky.cpp says why).
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
@@ -54,7 +55,8 @@ class SparseCholesky {
     SparseCholesky& operator=(const SparseCholesky&) = delete;
 
     [[nodiscard]] bool ok() const { return ok_; }
-    /// The solution of matrix * x = rhs, one column per right-hand side. \pre ok()
+    /// The solution of matrix * x = rhs, one column per right-hand side.
+    /// \throw NumericalError if not ok(), or CHOLMOD's solve fails (out of memory)
     [[nodiscard]] Eigen::MatrixXd solve(const Eigen::MatrixXd& rhs) const;
 
   private:
