@@ -24,5 +24,6 @@ target_compile_definitions(bench_surface PRIVATE CALD_SOURCE_DIR="${PROJECT_SOUR
 
 # Children per run (fork + exec + wait4) for peak memory; times CHOLMOD itself, so links it.
 add_executable(bench_map_scaling bench_map_scaling.cpp)
-target_link_libraries(bench_map_scaling PRIVATE cald::cald CHOLMOD::CHOLMOD cald_warnings)
+target_link_libraries(bench_map_scaling PRIVATE cald::cald CHOLMOD::CHOLMOD OpenMP::OpenMP_CXX
+    cald_warnings)
 target_compile_definitions(bench_map_scaling PRIVATE CALD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

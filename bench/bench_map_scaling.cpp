@@ -18,11 +18,11 @@
 // argument, then wait4), which reads and refines the mesh itself: so the peak resident memory
 // of the child, its getrusage ru_maxrss taken right after the map, is that run's alone
 // (reading, refining and mapping the mesh; the parent holds no mesh when it forks). The
-// child then times one CHOLMOD factorisation (Eigen::CholmodSupernodalLLT: analyse, factor)
-// and solve with three right-hand sides of the cotangent Laplacian plus 1e-3 times the lumped
-// mass matrix (object scaled to area 4 pi) of the same mesh, and sends its figures back
-// through a pipe. "map/chol" is the map's seconds over that time: how many factorisations the
-// map costs.
+// child then times one CHOLMOD factorisation (Eigen::CholmodSupernodalLLT: analyse, factor;
+// OpenBLAS on one thread, as in the map) and solve with three right-hand sides of the
+// cotangent Laplacian plus 1e-3 times the lumped mass matrix (object scaled to area 4 pi) of the
+// same mesh, and sends its figures back through a pipe. "map/chol" is the map's seconds over that
+// time: how many factorisations the map costs.
 //
 // --threads-check: the smallest version in the run is mapped by the authalic method twice
 // more, with OMP_NUM_THREADS and OPENBLAS_NUM_THREADS set to 1 and then 2 in the child. The
@@ -33,6 +33,7 @@
 // --max-iterations N bounds the authalic map (default: AuthalicOptions' default), so a run on
 // the largest versions can be bounded; CALD keeps its own defaults.
 
+#include <omp.h>
 #include <sys/resource.h>
 #include <sys/types.h>
 #include <sys/wait.h>
@@ -164,6 +165,16 @@ void time_cholmod(const cald::TriMesh& mesh, Report& report) {
     const Eigen::SparseMatrix<double> A = cotangent_system(mesh);
     const Eigen::MatrixXd rhs = mesh.V;
     Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> llt;
+    llt.cholmod().print = 0;
+    // On one BLAS thread, as the map's own factorisations run (param/sparse_cholesky.h): the
+    // OpenMP build of OpenBLAS follows the calling thread's OpenMP count. (On two threads it was
+    // slower still: 1.8 s against 0.7 s at 64k vertices.)
+    const int threads = omp_get_max_threads();
+    omp_set_num_threads(1);
+    struct Restore {
+        int threads;
+        ~Restore() { omp_set_num_threads(threads); }
+    } restore{threads};
     auto start = Clock::now();
     llt.analyzePattern(A);
     report.put("chol_analyse_s", seconds_since(start));

@@ -8,7 +8,8 @@ packages=(
     build-essential cmake ninja-build pkg-config
     libeigen3-dev        # dense and sparse linear algebra
     libsuitesparse-dev   # CHOLMOD sparse Cholesky
-    libopenblas0-pthread # an optimised BLAS for CHOLMOD's supernodal factorisation (libblas.so.3)
+    libopenblas0-openmp  # an optimised BLAS for CHOLMOD's supernodal factorisation (libblas.so.3);
+                         # the OpenMP build: the pthread one's idle workers spin beside the map
     zlib1g-dev           # .gz input
     libgiftiio-dev       # GIfTI surfaces
     libpng-dev           # 16-bit PNG geometry images

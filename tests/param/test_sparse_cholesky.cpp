@@ -82,8 +82,8 @@ TEST(SparseCholesky, RefusesAMatrixThatIsNotPositiveDefinite) {
 }
 
 // With a threaded OpenBLAS under CHOLMOD, a factor made with its threads differs in the last
-// bits from one made on one thread; the solver holds the BLAS to one thread and gives it back.
-// (With the guard disabled this test failed at 2 and 4 threads, on this 40,962-vertex matrix.)
+// bits from one made on one thread; the solver runs the BLAS on one thread. (With that disabled
+// this test failed at 2 and 4 threads with the pthread build, on this 40,962-vertex matrix.)
 TEST(SparseCholesky, SameBitsWhateverTheBlasThreadCount) {
     using Set = void (*)(int);
     using Get = int (*)();
@@ -101,7 +101,6 @@ TEST(SparseCholesky, SameBitsWhateverTheBlasThreadCount) {
                                     SparseCholesky::Solves::supernodal);
         ASSERT_TRUE(solver.ok());
         solutions.push_back(solver.solve(b));
-        EXPECT_EQ(get(), threads) << "the solver did not give the BLAS its thread count back";
     }
     set(original);
     for (std::size_t k = 1; k < solutions.size(); ++k) {
@@ -110,7 +109,7 @@ TEST(SparseCholesky, SameBitsWhateverTheBlasThreadCount) {
 }
 
 // Two factorisations at once (authalic_map factors its metric beside the start's level
-// descents): the BLAS stays on one thread until the last of them ends, then gets its count back.
+// descents), started with the BLAS on two threads: each gives the one-thread bits.
 TEST(SparseCholesky, ConcurrentFactorisationsKeepOneBlasThread) {
     using Set = void (*)(int);
     using Get = int (*)();
@@ -135,7 +134,6 @@ TEST(SparseCholesky, ConcurrentFactorisationsKeepOneBlasThread) {
         });
     }
     for (std::thread& t : threads) t.join();
-    EXPECT_EQ(get(), 2);
     set(original);
     for (std::size_t k = 0; k < solutions.size(); ++k) {
         EXPECT_TRUE(solutions[k] == expected) << "factorisation " << k;

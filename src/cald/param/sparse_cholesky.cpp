@@ -4,6 +4,8 @@
 
 #include <dlfcn.h>
 
+#include <omp.h>
+
 #include <Eigen/CholmodSupport>
 #include <mutex>
 
@@ -12,53 +14,58 @@
 namespace cald::param_detail {
 namespace {
 
-/// OpenBLAS held to one thread while any guard lives (factorisations may run on two threads at
-/// once: authalic.h factors its metric beside the start), then given back its thread count. The
-/// functions are looked up at run time, since the BLAS under CHOLMOD is chosen by the system
-/// (Debian's alternatives), not at link time.
-class OneBlasThread {
+/// OpenBLAS on one thread while CHOLMOD runs, from the guard's construction on. OpenBLAS comes
+/// in two builds (openblas_get_parallel(): 1 pthreads, 2 OpenMP), looked up at run time since
+/// the BLAS under CHOLMOD is chosen by the system (Debian's alternatives), not at link time:
+/// - The OpenMP build runs each call on the calling thread's OpenMP thread count: that count is
+///   set to 1 for the guard's life and then given back. It is per thread, so two factorisations
+///   at once (authalic.cpp) do not meet.
+/// - The pthread build has one global count: it is set to 1 and left there. Giving it back
+///   would wake its workers at the next call, and they spin (sched_yield) for about 0.1 s beside
+///   the map's own threads. (Even idle from its start, this build cost a 1002-vertex map 0.14 s
+///   instead of 0.05 s, which is why install-deps installs the OpenMP build.)
+/// Another BLAS is left alone (Debian's reference BLAS is single-threaded).
+class SerialBlas {
   public:
-    OneBlasThread() {
-        State& s = state();
-        const std::lock_guard<std::mutex> lock(s.mutex);
-        if (s.holders++ == 0 && s.set != nullptr && s.get != nullptr) {
-            s.previous = s.get();
-            if (s.previous != 1) s.set(1);
+    SerialBlas() {
+        const Functions& f = functions();
+        if (f.parallel == 2) {
+            saved_ = omp_get_max_threads();
+            if (saved_ != 1) omp_set_num_threads(1);
+        } else if (f.set != nullptr && f.get != nullptr) {
+            static std::mutex mutex;
+            const std::lock_guard<std::mutex> lock(mutex);
+            if (f.get() != 1) f.set(1);
         }
     }
-    ~OneBlasThread() {
-        State& s = state();
-        const std::lock_guard<std::mutex> lock(s.mutex);
-        if (--s.holders == 0 && s.set != nullptr && s.previous != 1) s.set(s.previous);
+    ~SerialBlas() {
+        if (saved_ > 1) omp_set_num_threads(saved_);
     }
-    OneBlasThread(const OneBlasThread&) = delete;
-    OneBlasThread& operator=(const OneBlasThread&) = delete;
+    SerialBlas(const SerialBlas&) = delete;
+    SerialBlas& operator=(const SerialBlas&) = delete;
 
   private:
     using Set = void (*)(int);
     using Get = int (*)();
-    struct State {
-        State() {
-            // An OpenMP build of OpenBLAS (openblas_get_parallel() == 2) follows each calling
-            // thread's OpenMP setting, and its set_num_threads sets that of the caller's thread
-            // only: holding it from two threads would leave one of them on one OpenMP thread
-            // for good. It is left alone.
-            const auto parallel =
-                reinterpret_cast<Get>(dlsym(RTLD_DEFAULT, "openblas_get_parallel"));
-            if (parallel != nullptr && parallel() == 2) return;
-            set = reinterpret_cast<Set>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
-            get = reinterpret_cast<Get>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
-        }
-        std::mutex mutex;
+    struct Functions {
+        int parallel = 0;  // 0: not OpenBLAS, or a serial build
         Set set = nullptr;
         Get get = nullptr;
-        int holders = 0;
-        int previous = 1;
     };
-    static State& state() {
-        static State s;
-        return s;
+    static const Functions& functions() {
+        static const Functions f = [] {
+            Functions r;
+            const auto parallel =
+                reinterpret_cast<Get>(dlsym(RTLD_DEFAULT, "openblas_get_parallel"));
+            if (parallel == nullptr) return r;
+            r.parallel = parallel();
+            r.set = reinterpret_cast<Set>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+            r.get = reinterpret_cast<Get>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+            return r;
+        }();
+        return f;
     }
+    int saved_ = 0;
 };
 
 }  // namespace
@@ -86,7 +93,7 @@ SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& matrix, Orderi
         c.nmethods = 1;
         c.method[0].ordering = CHOLMOD_NESDIS;
     }
-    const OneBlasThread one_thread;
+    const SerialBlas serial;
     // Eigen's wrapper does not look at the analysis' status before factoring, and a failed one
     // (out of memory) leaves no factor to factor into.
     factor_->llt.analyzePattern(matrix);
@@ -96,10 +103,9 @@ SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& matrix, Orderi
 }
 
 Eigen::MatrixXd SparseCholesky::solve(const Eigen::MatrixXd& rhs) const {
-    // A supernodal factor's solve calls the BLAS (a simplicial one does not; the guard costs
-    // two calls).
     if (!ok_) throw NumericalError("SparseCholesky::solve: there is no factor to solve with");
-    const OneBlasThread one_thread;
+    // A supernodal factor's solve calls the BLAS (a simplicial one does not).
+    const SerialBlas serial;
     Eigen::MatrixXd x = factor_->llt.solve(rhs);
     if (factor_->llt.info() != Eigen::Success) {
         throw NumericalError("SparseCholesky::solve: CHOLMOD's solve failed (out of memory?)");

@@ -16,12 +16,14 @@
 //   authalic metric at 1M vertices: 1938 -> 2083 MiB), and pays only for many solves: the
 //   caller chooses (authalic.cpp converts below 200k vertices; a harmonic system, solved once,
 //   is never converted).
-// - The BLAS is held to one thread while CHOLMOD runs. A threaded OpenBLAS splits its blocks by
+// - OpenBLAS runs on one thread while CHOLMOD runs. A threaded OpenBLAS splits its blocks by
 //   its thread count, and the factor then differs in the last bits between 1 and 2 threads
 //   (measured: 6.3109220630324678 against ...732 in one solution entry); cald promises the same
-//   output for any thread count. Where the BLAS is not OpenBLAS (Debian's reference BLAS, which
-//   is single-threaded), nothing is changed. An OpenMP build of OpenBLAS follows OpenMP's
-//   per-thread setting instead, and is not held (sparse_cholesky.cpp says why).
+//   output for any thread count. The OpenMP build of OpenBLAS (what install-deps installs) gets
+//   the calling thread's OpenMP count set to 1 for the call; the pthread build gets its global
+//   count set to 1 and left there (a program that embeds cald and wants its BLAS threads back
+//   sets them after). sparse_cholesky.cpp says why. Another BLAS (Debian's reference BLAS is
+//   single-threaded) is left alone.
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
