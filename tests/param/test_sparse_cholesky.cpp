@@ -81,16 +81,23 @@ TEST(SparseCholesky, RefusesAMatrixThatIsNotPositiveDefinite) {
     }
 }
 
+/// OpenBLAS's thread count, where the BLAS under CHOLMOD is OpenBLAS.
+struct OpenBlas {
+    using Set = void (*)(int);
+    using Get = int (*)();
+    Set set = reinterpret_cast<Set>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+    Get get = reinterpret_cast<Get>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+    [[nodiscard]] bool found() const { return set != nullptr && get != nullptr; }
+};
+
 // With a threaded OpenBLAS under CHOLMOD, a factor made with its threads differs in the last
 // bits from one made on one thread; the solver runs the BLAS on one thread. (With that disabled
 // this test failed at 2 and 4 threads with the pthread build, on this 40,962-vertex matrix.)
 TEST(SparseCholesky, SameBitsWhateverTheBlasThreadCount) {
-    using Set = void (*)(int);
-    using Get = int (*)();
-    const auto set = reinterpret_cast<Set>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
-    const auto get = reinterpret_cast<Get>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
-    if (set == nullptr || get == nullptr) GTEST_SKIP() << "the BLAS under CHOLMOD is not OpenBLAS";
-    const int original = get();
+    const OpenBlas blas;
+    if (!blas.found()) GTEST_SKIP() << "the BLAS under CHOLMOD is not OpenBLAS";
+    const auto set = blas.set;
+    const int original = blas.get();
     // Large enough for OpenBLAS to split its blocks between threads (40,962 vertices).
     const Eigen::SparseMatrix<double> A = laplacian_plus_mass(6);
     const Eigen::MatrixXd b = right_hand_sides(A.rows());
@@ -111,12 +118,10 @@ TEST(SparseCholesky, SameBitsWhateverTheBlasThreadCount) {
 // Two factorisations at once (authalic_map factors its metric beside the start's level
 // descents), started with the BLAS on two threads: each gives the one-thread bits.
 TEST(SparseCholesky, ConcurrentFactorisationsKeepOneBlasThread) {
-    using Set = void (*)(int);
-    using Get = int (*)();
-    const auto set = reinterpret_cast<Set>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
-    const auto get = reinterpret_cast<Get>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
-    if (set == nullptr || get == nullptr) GTEST_SKIP() << "the BLAS under CHOLMOD is not OpenBLAS";
-    const int original = get();
+    const OpenBlas blas;
+    if (!blas.found()) GTEST_SKIP() << "the BLAS under CHOLMOD is not OpenBLAS";
+    const auto set = blas.set;
+    const int original = blas.get();
     const Eigen::SparseMatrix<double> A = laplacian_plus_mass(6);
     const Eigen::MatrixXd b = right_hand_sides(A.rows());
     set(1);
