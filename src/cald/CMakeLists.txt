@@ -5,9 +5,9 @@
 #   core <- volume (label maps: voxel topology repair, surface extraction)
 #   core <- repair (mesh repair and decimation, through CGAL; kept out of the core)
 # core and sh depend on Eigen only, param adds CHOLMOD (and OpenMP, for the loop over faces of
-# the authalic energy, and for holding an OpenBLAS under CHOLMOD to one thread; libdl to find
-# it), io adds zlib
-# and libgiftiio; nothing here prints or exits.
+# the authalic energy and for holding an OpenBLAS under CHOLMOD to one thread; Threads, for the
+# factorisation beside the start; libdl, to find OpenBLAS), io adds zlib and libgiftiio;
+# nothing here prints or exits.
 # io also links libpng privately, for geometry images (io/image_io.cpp), and libnifti2 for label
 # maps (io/volume_io.cpp).
 

@@ -81,23 +81,32 @@ TEST(SparseCholesky, RefusesAMatrixThatIsNotPositiveDefinite) {
     }
 }
 
-/// OpenBLAS's thread count, where the BLAS under CHOLMOD is OpenBLAS.
-struct OpenBlas {
+/// Tests that set OpenBLAS's thread count: skipped where the BLAS under CHOLMOD is not
+/// OpenBLAS, and the count given back after.
+class SparseCholeskyOpenBlas : public ::testing::Test {
+  protected:
     using Set = void (*)(int);
     using Get = int (*)();
-    Set set = reinterpret_cast<Set>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
-    Get get = reinterpret_cast<Get>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
-    [[nodiscard]] bool found() const { return set != nullptr && get != nullptr; }
+    void SetUp() override {
+        if (set == nullptr || get == nullptr) {
+            GTEST_SKIP() << "the BLAS under CHOLMOD is not OpenBLAS";
+        }
+        original_ = get();
+    }
+    void TearDown() override {
+        if (original_ > 0) set(original_);
+    }
+    const Set set = reinterpret_cast<Set>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+    const Get get = reinterpret_cast<Get>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+
+  private:
+    int original_ = 0;
 };
 
 // With a threaded OpenBLAS under CHOLMOD, a factor made with its threads differs in the last
 // bits from one made on one thread; the solver runs the BLAS on one thread. (With that disabled
 // this test failed at 2 and 4 threads with the pthread build, on this 40,962-vertex matrix.)
-TEST(SparseCholesky, SameBitsWhateverTheBlasThreadCount) {
-    const OpenBlas blas;
-    if (!blas.found()) GTEST_SKIP() << "the BLAS under CHOLMOD is not OpenBLAS";
-    const auto set = blas.set;
-    const int original = blas.get();
+TEST_F(SparseCholeskyOpenBlas, SameBitsWhateverTheBlasThreadCount) {
     // Large enough for OpenBLAS to split its blocks between threads (40,962 vertices).
     const Eigen::SparseMatrix<double> A = laplacian_plus_mass(6);
     const Eigen::MatrixXd b = right_hand_sides(A.rows());
@@ -109,7 +118,6 @@ TEST(SparseCholesky, SameBitsWhateverTheBlasThreadCount) {
         ASSERT_TRUE(solver.ok());
         solutions.push_back(solver.solve(b));
     }
-    set(original);
     for (std::size_t k = 1; k < solutions.size(); ++k) {
         EXPECT_TRUE(solutions[k] == solutions[0]) << "BLAS thread count " << (k == 1 ? 2 : 4);
     }
@@ -117,11 +125,7 @@ TEST(SparseCholesky, SameBitsWhateverTheBlasThreadCount) {
 
 // Two factorisations at once (authalic_map factors its metric beside the start's level
 // descents), started with the BLAS on two threads: each gives the one-thread bits.
-TEST(SparseCholesky, ConcurrentFactorisationsKeepOneBlasThread) {
-    const OpenBlas blas;
-    if (!blas.found()) GTEST_SKIP() << "the BLAS under CHOLMOD is not OpenBLAS";
-    const auto set = blas.set;
-    const int original = blas.get();
+TEST_F(SparseCholeskyOpenBlas, ConcurrentFactorisationsKeepOneBlasThread) {
     const Eigen::SparseMatrix<double> A = laplacian_plus_mass(6);
     const Eigen::MatrixXd b = right_hand_sides(A.rows());
     set(1);
@@ -139,7 +143,6 @@ TEST(SparseCholesky, ConcurrentFactorisationsKeepOneBlasThread) {
         });
     }
     for (std::thread& t : threads) t.join();
-    set(original);
     for (std::size_t k = 0; k < solutions.size(); ++k) {
         EXPECT_TRUE(solutions[k] == expected) << "factorisation " << k;
     }

@@ -91,11 +91,11 @@ struct FactoredMetric {
     double seconds = 0.0;
 };
 
-/// The metric of the descent factored. It depends on the object alone, not on the map.
-FactoredMetric factor_metric(const TriMesh& object, double shift, const std::string& function) {
+/// The metric of the descent factored, with the energy's object areas (scaled to 4 pi). It
+/// depends on the object alone, not on the map.
+FactoredMetric factor_metric(const TriMesh& object, const Eigen::VectorXd& area, double shift,
+                             const std::string& function) {
     const auto t0 = Clock::now();
-    Eigen::VectorXd area = face_areas(object);
-    area *= 4.0 * std::numbers::pi / area.sum();
     // CHOLMOD's default ordering tries AMD, then METIS where AMD fills in much, and keeps the
     // better. On large meshes nested dissection wins, and the AMD attempt is wasted: at 256k
     // vertices (a subdivided hippocampus) AMD's factor holds 22.8M entries against nested
@@ -119,9 +119,9 @@ FactoredMetric factor_metric(const TriMesh& object, double shift, const std::str
     return m;
 }
 
-void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
-             const param_detail::SparseCholesky& metric, AuthalicResult& result,
-             const std::string& function);
+void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
+             const AuthalicOptions& options, const param_detail::SparseCholesky& metric,
+             AuthalicResult& result, const std::string& function);
 
 }  // namespace
 
@@ -134,8 +134,10 @@ AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& op
     // hierarchy and the vertex splits are serial. (The start's level descents run their energy
     // loops on two threads too, so for a while there are three.)
     // (async | deferred: where no thread can be made, the factorisation runs in get().)
-    auto metric = std::async(std::launch::async | std::launch::deferred, [&object, &options] {
-        FactoredMetric m = factor_metric(object, options.preconditioner_shift, "authalic_map");
+    const AuthalicEnergy energy(object, options.shape_weight);
+    auto metric = std::async(std::launch::async | std::launch::deferred, [&] {
+        FactoredMetric m = factor_metric(object, energy.object_areas(),
+                                         options.preconditioner_shift, "authalic_map");
 #if defined(__GLIBC__)
         // The factorisation's temporaries (the ordering's graphs, the assembly) were freed in
         // this thread's malloc arena, which the descent's thread does not draw on. malloc_trim
@@ -170,7 +172,7 @@ AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& op
     const FactoredMetric factored = metric.get();
     result.seconds_factor = factored.seconds;
     result.seconds_factor_wait = seconds_since(t1);
-    descend(object, std::move(x), options, *factored.factor, result, "authalic_map");
+    descend(object, energy, std::move(x), options, *factored.factor, result, "authalic_map");
     return result;
 }
 
@@ -192,20 +194,21 @@ AuthalicResult authalic_descent(const TriMesh& object, Vertices start,
     AuthalicResult result;
     result.start_projection = "given";
     result.initial_metrics = distortion_metrics(object, start);
-    const FactoredMetric factored =
-        factor_metric(object, options.preconditioner_shift, "authalic_descent");
+    const AuthalicEnergy energy(object, options.shape_weight);
+    const FactoredMetric factored = factor_metric(object, energy.object_areas(),
+                                                  options.preconditioner_shift, "authalic_descent");
     result.seconds_factor = factored.seconds;
     result.seconds_factor_wait = factored.seconds;
-    descend(object, std::move(start), options, *factored.factor, result, "authalic_descent");
+    descend(object, energy, std::move(start), options, *factored.factor, result,
+            "authalic_descent");
     return result;
 }
 
 namespace {
 
-void descend(const TriMesh& object, Vertices x, const AuthalicOptions& options,
-             const param_detail::SparseCholesky& metric, AuthalicResult& result,
-             const std::string& function) {
-    const AuthalicEnergy energy(object, options.shape_weight);
+void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
+             const AuthalicOptions& options, const param_detail::SparseCholesky& metric,
+             AuthalicResult& result, const std::string& function) {
     const auto t0 = Clock::now();
     Vertices g;
     double e = energy.value_and_gradient(x, g);
