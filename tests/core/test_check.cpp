@@ -47,6 +47,23 @@ TEST(CheckTest, InwardFacingMeshIsValidAndSaysSo) {
     EXPECT_FALSE(r.notes.empty());
 }
 
+TEST(CheckTest, WithTopologyGivesTheSameReportAndTheMeshTopology) {
+    TriMesh m = open_sphere(2);
+    m.F.row(4) = m.F.row(7);  // a duplicate face too
+    const MeshReport r = check_mesh(m);
+    const CheckedMesh c = check_mesh_with_topology(m);
+    EXPECT_EQ(c.report.can_map_to_sphere, r.can_map_to_sphere);
+    EXPECT_EQ(c.report.edges, r.edges);
+    EXPECT_EQ(c.report.boundary_edges, r.boundary_edges);
+    EXPECT_EQ(c.report.duplicate_faces, r.duplicate_faces);
+    EXPECT_EQ(describe_problems(c.report), describe_problems(r));
+    const Topology t(m);
+    EXPECT_EQ(c.topology.edges(), t.edges());
+    EXPECT_EQ(c.topology.face_edges(), t.face_edges());
+    EXPECT_EQ(c.topology.vertex_faces().items, t.vertex_faces().items);
+    EXPECT_EQ(c.topology.vertex_neighbors().offsets, t.vertex_neighbors().offsets);
+}
+
 TEST(CheckTest, OpenSurfaceNamesABoundaryEdgeOfTheHole) {
     const TriMesh full = icosphere(1);
     const MeshReport r = check_mesh(open_sphere(1));

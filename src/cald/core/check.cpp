@@ -66,7 +66,9 @@ class ProblemList {
 
 }  // namespace
 
-MeshReport check_mesh(const TriMesh& mesh, const CheckOptions& options) {
+namespace {
+
+MeshReport check_on(const TriMesh& mesh, const Topology& topo, const CheckOptions& options) {
     MeshReport r;
     const auto nv = static_cast<std::size_t>(mesh.num_vertices());
     const auto nf = static_cast<std::size_t>(mesh.num_faces());
@@ -78,7 +80,6 @@ MeshReport check_mesh(const TriMesh& mesh, const CheckOptions& options) {
         if (list.size() < max_examples) list.push_back(std::move(item));
     };
 
-    const Topology topo(mesh);  // throws on an out-of-range index
     r.edges = static_cast<std::size_t>(topo.num_edges());
 
     if (nf == 0) {
@@ -401,6 +402,18 @@ MeshReport check_mesh(const TriMesh& mesh, const CheckOptions& options) {
         [&](const MeshProblem& x, const MeshProblem& y) { return rank_of(x) < rank_of(y); });
     r.can_map_to_sphere = r.problems.empty();
     return r;
+}
+
+}  // namespace
+
+MeshReport check_mesh(const TriMesh& mesh, const CheckOptions& options) {
+    return check_on(mesh, Topology(mesh), options);  // Topology throws on an out-of-range index
+}
+
+CheckedMesh check_mesh_with_topology(const TriMesh& mesh, const CheckOptions& options) {
+    Topology topology(mesh);
+    MeshReport report = check_on(mesh, topology, options);
+    return {std::move(report), std::move(topology)};
 }
 
 std::string describe_problems(const MeshReport& report) {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "cald/core/topology.h"
 #include "cald/core/trimesh.h"
 
 namespace cald {
@@ -61,6 +62,17 @@ struct CheckOptions {
 /// Runs every check on the mesh as given. Never throws on a bad mesh: that is what it reports.
 /// \throw InvalidArgumentError if a face index is outside [0, #V) (readers rule this out)
 [[nodiscard]] MeshReport check_mesh(const TriMesh& mesh, const CheckOptions& options = {});
+
+/// check_mesh's report with the Topology the checks were made on, for a caller that goes on to
+/// use it (GenusZeroMesh), so that the mesh's topology is built once.
+struct CheckedMesh {
+    MeshReport report;
+    Topology topology;
+};
+
+/// \throw InvalidArgumentError as check_mesh
+[[nodiscard]] CheckedMesh check_mesh_with_topology(const TriMesh& mesh,
+                                                   const CheckOptions& options = {});
 
 /// The report's problems as lines for a person ("mesh cannot be mapped: ...").
 [[nodiscard]] std::string describe_problems(const MeshReport& report);

@@ -14,8 +14,9 @@ Faces reversed(const Faces& faces) {
 
 }  // namespace
 
-GenusZeroMesh::GenusZeroMesh(TriMesh mesh, const CheckOptions& options)
-    : mesh_(std::move(mesh)), report_(std::make_shared<MeshReport>(check_mesh(mesh_, options))) {
+GenusZeroMesh::GenusZeroMesh(TriMesh mesh, const CheckOptions& options) : mesh_(std::move(mesh)) {
+    CheckedMesh checked = check_mesh_with_topology(mesh_, options);
+    report_ = std::make_shared<MeshReport>(std::move(checked.report));
     if (!report_->can_map_to_sphere) {
         const MeshProblem& first = report_->problems.front();
         throw InvalidMeshError("GenusZeroMesh: " + first.check + ": " + first.message, report_);
@@ -23,8 +24,10 @@ GenusZeroMesh::GenusZeroMesh(TriMesh mesh, const CheckOptions& options)
     if (report_->orientation == "inward") {
         mesh_.F = reversed(mesh_.F);
         reoriented_ = true;
+        topology_ = std::make_shared<const Topology>(mesh_);  // the faces' corners changed
+    } else {
+        topology_ = std::make_shared<const Topology>(std::move(checked.topology));
     }
-    topology_ = std::make_shared<const Topology>(mesh_);
     one_rings_ = ordered_one_rings(mesh_, *topology_);
 }
 

@@ -8,21 +8,6 @@
 #include "cald/core/errors.h"
 
 namespace cald {
-namespace {
-
-Adjacency build_adjacency(std::size_t rows, const std::vector<std::pair<int, int>>& row_item) {
-    Adjacency a;
-    a.offsets.assign(rows + 1, 0);
-    for (const auto& [row, item] : row_item) ++a.offsets[row + 1];
-    std::partial_sum(a.offsets.begin(), a.offsets.end(), a.offsets.begin());
-    a.items.resize(row_item.size());
-    std::vector<int> fill(a.offsets.begin(), a.offsets.end() - 1);
-    for (const auto& [row, item] : row_item) a.items[fill[row]++] = item;
-    return a;
-}
-
-}  // namespace
-
 Topology::Topology(const TriMesh& mesh) {
     const auto nv = static_cast<int>(mesh.num_vertices());
     const auto nf = static_cast<int>(mesh.num_faces());
@@ -37,58 +22,107 @@ Topology::Topology(const TriMesh& mesh) {
         }
     }
 
-    // Half-edges keyed by their undirected endpoints; sorting groups the copies of each edge.
-    struct HalfEdge {
-        int a, b, face, corner;
-    };
-    std::vector<HalfEdge> half(static_cast<std::size_t>(nf) * 3);
+    // Counting sorts throughout (each key is a vertex index), in linear time: the comparison
+    // sorts they replace took a third of check_mesh at 1M vertices. The results are the same:
+    // edges in lexicographic order, each edge's half-edges in (face, corner) order.
+    const auto nvs = static_cast<std::size_t>(nv);
+    const std::size_t nh = static_cast<std::size_t>(nf) * 3;
+
+    // Half-edges bucketed by their smaller endpoint, in (face, corner) order within a bucket.
+    std::vector<int> bucket(nvs + 1, 0);
     for (int f = 0; f < nf; ++f) {
-        for (int k = 0; k < 3; ++k) {
-            const int u = mesh.F(f, k), w = mesh.F(f, (k + 1) % 3);
-            half[3 * f + k] = {std::min(u, w), std::max(u, w), f, k};
+        for (int k = 0; k < 3; ++k) ++bucket[std::min(mesh.F(f, k), mesh.F(f, (k + 1) % 3)) + 1];
+    }
+    std::partial_sum(bucket.begin(), bucket.end(), bucket.begin());
+    struct HalfEdge {
+        int b, half;  // larger endpoint; 3 face + corner
+    };
+    std::vector<HalfEdge> half(nh);
+    {
+        std::vector<int> fill(bucket.begin(), bucket.end() - 1);
+        for (int f = 0; f < nf; ++f) {
+            for (int k = 0; k < 3; ++k) {
+                const int u = mesh.F(f, k), w = mesh.F(f, (k + 1) % 3);
+                half[static_cast<std::size_t>(fill[std::min(u, w)]++)] = {std::max(u, w),
+                                                                          3 * f + k};
+            }
         }
     }
-    std::sort(half.begin(), half.end(), [](const HalfEdge& x, const HalfEdge& y) {
-        return std::tie(x.a, x.b, x.face, x.corner) < std::tie(y.a, y.b, y.face, y.corner);
-    });
+    // Within a bucket (a few half-edges), a stable insertion sort by the larger endpoint.
+    for (std::size_t a = 0; a < nvs; ++a) {
+        const auto first = half.begin() + bucket[a], last = half.begin() + bucket[a + 1];
+        for (auto it = first; it != last; ++it) {
+            const HalfEdge h = *it;
+            auto hole = it;
+            for (; hole != first && (hole - 1)->b > h.b; --hole) *hole = *(hole - 1);
+            *hole = h;
+        }
+    }
 
     face_edges_.resize(nf, 3);
     std::vector<std::array<int, 2>> edge_list;
-    std::vector<std::pair<int, int>> edge_face_pairs;
-    edge_face_pairs.reserve(half.size());
-    for (std::size_t i = 0; i < half.size(); ++i) {
-        if (i == 0 || half[i].a != half[i - 1].a || half[i].b != half[i - 1].b) {
-            edge_list.push_back({half[i].a, half[i].b});
+    edge_list.reserve(nh / 2 + 1);
+    edge_faces_.offsets.clear();
+    edge_faces_.items.resize(nh);
+    for (std::size_t a = 0; a < nvs; ++a) {
+        for (int i = bucket[a]; i < bucket[a + 1]; ++i) {
+            const HalfEdge& h = half[static_cast<std::size_t>(i)];
+            if (i == bucket[a] || h.b != half[static_cast<std::size_t>(i) - 1].b) {
+                edge_faces_.offsets.push_back(i);
+                edge_list.push_back({static_cast<int>(a), h.b});
+            }
+            face_edges_(h.half / 3, h.half % 3) = static_cast<int>(edge_list.size()) - 1;
+            edge_faces_.items[static_cast<std::size_t>(i)] = h.half / 3;
         }
-        const int e = static_cast<int>(edge_list.size()) - 1;
-        face_edges_(half[i].face, half[i].corner) = e;
-        edge_face_pairs.emplace_back(e, half[i].face);
     }
+    edge_faces_.offsets.push_back(static_cast<int>(nh));
+    half = {};
     edges_.resize(static_cast<Eigen::Index>(edge_list.size()), 2);
     for (std::size_t e = 0; e < edge_list.size(); ++e) {
         edges_(static_cast<Eigen::Index>(e), 0) = edge_list[e][0];
         edges_(static_cast<Eigen::Index>(e), 1) = edge_list[e][1];
     }
-    edge_faces_ = build_adjacency(edge_list.size(), edge_face_pairs);
 
-    std::vector<std::pair<int, int>> vf;
-    vf.reserve(static_cast<std::size_t>(nf) * 3);
+    // Faces of each vertex, once each (a face with a repeated index counts once), in face order.
+    const auto first_time = [&](int f, int k) {
+        const int v = mesh.F(f, k);
+        return (k < 1 || mesh.F(f, 0) != v) && (k < 2 || mesh.F(f, 1) != v);
+    };
+    vertex_faces_.offsets.assign(nvs + 1, 0);
     for (int f = 0; f < nf; ++f) {
-        for (int k = 0; k < 3; ++k) vf.emplace_back(mesh.F(f, k), f);
+        for (int k = 0; k < 3; ++k) {
+            if (first_time(f, k)) ++vertex_faces_.offsets[mesh.F(f, k) + 1];
+        }
     }
-    std::sort(vf.begin(), vf.end());
-    vf.erase(std::unique(vf.begin(), vf.end()), vf.end());
-    vertex_faces_ = build_adjacency(static_cast<std::size_t>(nv), vf);
+    std::partial_sum(vertex_faces_.offsets.begin(), vertex_faces_.offsets.end(),
+                     vertex_faces_.offsets.begin());
+    vertex_faces_.items.resize(static_cast<std::size_t>(vertex_faces_.offsets.back()));
+    {
+        std::vector<int> fill(vertex_faces_.offsets.begin(), vertex_faces_.offsets.end() - 1);
+        for (int f = 0; f < nf; ++f) {
+            for (int k = 0; k < 3; ++k) {
+                if (first_time(f, k)) vertex_faces_.items[fill[mesh.F(f, k)]++] = f;
+            }
+        }
+    }
 
-    std::vector<std::pair<int, int>> vv;
-    vv.reserve(edge_list.size() * 2);
+    // Neighbours in increasing order: with the edges in lexicographic order, vertex v first
+    // meets the edges (a, v), a < v, in increasing a, then the edges (v, b) in increasing b.
+    vertex_neighbors_.offsets.assign(nvs + 1, 0);
     for (const auto& [a, b] : edge_list) {
         if (a == b) continue;  // a face with a repeated index; check_mesh reports it
-        vv.emplace_back(a, b);
-        vv.emplace_back(b, a);
+        ++vertex_neighbors_.offsets[a + 1];
+        ++vertex_neighbors_.offsets[b + 1];
     }
-    std::sort(vv.begin(), vv.end());
-    vertex_neighbors_ = build_adjacency(static_cast<std::size_t>(nv), vv);
+    std::partial_sum(vertex_neighbors_.offsets.begin(), vertex_neighbors_.offsets.end(),
+                     vertex_neighbors_.offsets.begin());
+    vertex_neighbors_.items.resize(static_cast<std::size_t>(vertex_neighbors_.offsets.back()));
+    std::vector<int> fill(vertex_neighbors_.offsets.begin(), vertex_neighbors_.offsets.end() - 1);
+    for (const auto& [a, b] : edge_list) {
+        if (a == b) continue;
+        vertex_neighbors_.items[fill[a]++] = b;
+        vertex_neighbors_.items[fill[b]++] = a;
+    }
 }
 
 int Topology::find_edge(int a, int b) const {
