@@ -159,7 +159,11 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
                                 {"levels", a.start_levels},
                                 {"level_iterations", a.start_level_iterations},
                                 {"rescues", a.start_rescues},
-                                {"relaxed_splits", a.start_relaxed_splits}};
+                                {"relaxed_splits", a.start_relaxed_splits},
+                                {"seconds",
+                                 {{"hierarchy", a.start_seconds_hierarchy},
+                                  {"splits", a.start_seconds_splits},
+                                  {"levels", a.start_seconds_levels}}}};
         } else {
             j["initial_map"] = {{"chosen_name", "tutte_" + a.start_projection},
                                 {"puncture_vertex", a.puncture},

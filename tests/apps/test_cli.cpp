@@ -205,6 +205,14 @@ TEST(CliTest, MapWithTheProgressiveStartSaysSoInTheReport) {
     const auto j = nlohmann::json::parse(slurp(dir / "r.json"));
     EXPECT_EQ(j.at("initial_map").at("chosen_name"), "progressive");
     EXPECT_GT(j.at("initial_map").at("levels").get<int>(), 0);
+    // Its three stages take time, and no more than the start as a whole.
+    const auto& stage = j.at("initial_map").at("seconds");
+    double stages = 0.0;
+    for (const char* name : {"hierarchy", "splits", "levels"}) {
+        EXPECT_GT(stage.at(name).get<double>(), 0.0) << name;
+        stages += stage.at(name).get<double>();
+    }
+    EXPECT_LE(stages, j.at("seconds").at("initial").get<double>());
     EXPECT_EQ(j.at("options").at("start"), "progressive");
     EXPECT_TRUE(j.at("bijectivity").at("certified").get<bool>());
     // An unknown start is a usage error that lists the ones there are.

@@ -30,7 +30,9 @@ inline constexpr double kBarrierPlaneDistance = 0.05;
 /// oriented with its chord plane at least kMinChordPlaneDistance from the centre. With
 /// WithGradient, gradient[0..2] get the derivatives in a, b and c (in R^3, not projected onto the
 /// sphere).
-template <bool WithGradient>
+/// Corners: 3 for the whole map's energy; 1 for a vertex's fan, whose faces move at their first
+/// corner only (the same gradient[0], bit for bit, without the other two).
+template <bool WithGradient, int Corners = 3>
 inline double face_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                           const Eigen::Vector3d& c, double area, const double* cot, double mu,
                           double& omega, Eigen::Vector3d* gradient) {
@@ -63,30 +65,34 @@ inline double face_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
         // d det / d a = b x c and d denom / d a = b + c (and cyclically).
         const double scale = 2.0 / (det * det + denom * denom);
         const double d_omega = 0.5 * log_ratio * log_ratio + weight * 2.0 * log_ratio / omega;
-        const Eigen::Vector3d ga = scale * (denom * b.cross(c) - det * (b + c));
-        const Eigen::Vector3d gb = scale * (denom * c.cross(a) - det * (a + c));
-        const Eigen::Vector3d gc = scale * (denom * a.cross(b) - det * (a + b));
-        // d S / d p_i = 1/2 nhat x (opposite edge, counter-clockwise).
-        const Eigen::Vector3d nhat = n / norm_n;
-        const Eigen::Vector3d sa = 0.5 * nhat.cross(bc);
-        const Eigen::Vector3d sb = 0.5 * nhat.cross(-ac);
-        const Eigen::Vector3d sc = 0.5 * nhat.cross(ab);
+        static_assert(Corners == 1 || Corners == 3);
+        // d S / d p_i = 1/2 nhat x (opposite edge, counter-clockwise);
         // d Q / d a = cot_b (a - c) + cot_c (a - b), and cyclically.
-        const Eigen::Vector3d qa = -cot[1] * ac - cot[2] * ab;
-        const Eigen::Vector3d qb = cot[2] * ab - cot[0] * bc;
-        const Eigen::Vector3d qc = cot[0] * bc + cot[1] * ac;
+        const Eigen::Vector3d nhat = n / norm_n;
         const double d_mips = mu * A / S;
+        const double d_plane =
+            excess > 0.0 ? -2.0 * A * excess * kBarrierPlaneDistance / (plane * plane) : 0.0;
+        const double inv = 1.0 / norm_n;
+        const Eigen::Vector3d ga = scale * (denom * b.cross(c) - det * (b + c));
+        const Eigen::Vector3d sa = 0.5 * nhat.cross(bc);
+        const Eigen::Vector3d qa = -cot[1] * ac - cot[2] * ab;
         gradient[0] = d_omega * ga + d_mips * (qa - mips * sa);
-        gradient[1] = d_omega * gb + d_mips * (qb - mips * sb);
-        gradient[2] = d_omega * gc + d_mips * (qc - mips * sc);
-        if (excess > 0.0) {
-            // d h = d det / |n| - h d|n| / |n|, with d|n| = 2 dS and d det / d a = b x c (and
-            // cyclically).
-            const double d_plane = -2.0 * A * excess * kBarrierPlaneDistance / (plane * plane);
-            const double inv = 1.0 / norm_n;
-            gradient[0] += d_plane * inv * (b.cross(c) - 2.0 * plane * sa);
-            gradient[1] += d_plane * inv * (c.cross(a) - 2.0 * plane * sb);
-            gradient[2] += d_plane * inv * (a.cross(b) - 2.0 * plane * sc);
+        // d h = d det / |n| - h d|n| / |n|, with d|n| = 2 dS and d det / d a = b x c (and
+        // cyclically).
+        if (excess > 0.0) gradient[0] += d_plane * inv * (b.cross(c) - 2.0 * plane * sa);
+        if constexpr (Corners == 3) {
+            const Eigen::Vector3d gb = scale * (denom * c.cross(a) - det * (a + c));
+            const Eigen::Vector3d gc = scale * (denom * a.cross(b) - det * (a + b));
+            const Eigen::Vector3d sb = 0.5 * nhat.cross(-ac);
+            const Eigen::Vector3d sc = 0.5 * nhat.cross(ab);
+            const Eigen::Vector3d qb = cot[2] * ab - cot[0] * bc;
+            const Eigen::Vector3d qc = cot[0] * bc + cot[1] * ac;
+            gradient[1] = d_omega * gb + d_mips * (qb - mips * sb);
+            gradient[2] = d_omega * gc + d_mips * (qc - mips * sc);
+            if (excess > 0.0) {
+                gradient[1] += d_plane * inv * (c.cross(a) - 2.0 * plane * sb);
+                gradient[2] += d_plane * inv * (a.cross(b) - 2.0 * plane * sc);
+            }
         }
     }
     return energy;

@@ -88,7 +88,7 @@ class Refiner {
                 if (rescue < 3 && options_.relax_sweeps > 0) {
                     relax_region(c.kept, 1 << rescue);
                 } else {
-                    out.level_iterations += optimise_level();
+                    out.level_iterations += optimise_level(out);
                 }
                 ++out.rescues;
                 split();
@@ -102,7 +102,7 @@ class Refiner {
             }
             const auto alive = static_cast<double>(splitter_.alive_vertices());
             if (alive >= next_level && alive <= last_level) {
-                out.level_iterations += optimise_level();
+                out.level_iterations += optimise_level(out);
                 ++out.levels;
                 while (next_level <= alive) next_level *= options_.level_growth;
             }
@@ -232,7 +232,8 @@ class Refiner {
         return level;
     }
 
-    int optimise_level() {
+    int optimise_level(ProgressiveMap& out) {
+        const auto t0 = Clock::now();
         const TriMesh level = level_mesh();
         Vertices start(level.num_vertices(), 3);
         for (std::size_t i = 0; i < level_vertices_.size(); ++i) {
@@ -245,6 +246,7 @@ class Refiner {
         for (std::size_t i = 0; i < level_vertices_.size(); ++i) {
             points_.row(level_vertices_[i]) = r.points.row(static_cast<Eigen::Index>(i));
         }
+        out.seconds_levels += seconds_since(t0);
         return r.iterations;
     }
 

@@ -71,6 +71,7 @@ struct ProgressiveMap {
     int level_iterations = 0;  ///< descent iterations summed over those levels
     int relaxed_splits = 0;    ///< splits whose ring was moved too (relax_ratio)
     double seconds_hierarchy = 0.0, seconds_refine = 0.0;
+    double seconds_levels = 0.0;  ///< the part of seconds_refine spent optimising levels
 };
 
 /// \throw InvalidArgumentError if an option is out of range

@@ -20,15 +20,15 @@ double VertexFan::value(const Eigen::Vector3d& p, Eigen::Vector3d* gradient, dou
     for (const FanFace& f : faces_) {
         const Eigen::Vector3d b = point(f.b), c = point(f.c);
         double omega = 0.0;
-        std::array<Eigen::Vector3d, 3> g;
+        Eigen::Vector3d g;
         const double ef =
             gradient != nullptr
-                ? face_energy<true>(p, b, c, f.area, f.cot.data(), mu_, omega, g.data())
+                ? face_energy<true, 1>(p, b, c, f.area, f.cot.data(), mu_, omega, &g)
                 : face_energy<false>(p, b, c, f.area, f.cot.data(), mu_, omega, nullptr);
         if (!std::isfinite(ef)) return std::numeric_limits<double>::infinity();
         e += ef;
         omega_sum += omega;
-        if (gradient != nullptr) *gradient += g[0];
+        if (gradient != nullptr) *gradient += g;
     }
     if (std::abs(omega_sum - area) > 0.5 * std::numbers::pi) {
         return std::numeric_limits<double>::infinity();
