@@ -72,6 +72,7 @@ add_library(cald_param
     param/local_smoothing.cpp
     param/metrics.cpp
     param/progressive_map.cpp
+    param/sobolev_metric.cpp
     param/sparse_cholesky.cpp
     param/tutte_map.cpp
     param/untangle.cpp

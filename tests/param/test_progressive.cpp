@@ -67,6 +67,19 @@ TEST(ProgressiveMapTest, SameInputGivesTheSameMapBitForBit) {
     EXPECT_EQ(a.points, b.points);
 }
 
+TEST(ProgressiveMapTest, LevelsPreparedAheadGiveTheSameMapAsLevelsMadeInTurn) {
+    // 2562 vertices: levels at 200, 400, 800 (and none within a doubling of the mesh).
+    const GenusZeroMesh mesh(ellipsoid({2.0, 1.0, 0.5}, 4));
+    ProgressiveMapOptions ahead, in_turn;
+    in_turn.prepare_levels_ahead = false;
+    const ProgressiveMap a = progressive_sphere_map(mesh, ahead);
+    const ProgressiveMap b = progressive_sphere_map(mesh, in_turn);
+    EXPECT_EQ(a.levels, 3);
+    EXPECT_EQ(a.levels, b.levels);
+    EXPECT_EQ(a.level_iterations, b.level_iterations);
+    EXPECT_EQ(a.points, b.points);
+}
+
 TEST(ProgressiveMapTest, OutOfRangeOptionsAreRefused) {
     const GenusZeroMesh mesh(icosphere(1));
     ProgressiveMapOptions o;

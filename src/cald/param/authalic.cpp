@@ -19,7 +19,9 @@
 #include "cald/core/errors.h"
 #include "cald/core/geometry.h"
 #include "cald/param/authalic_energy.h"
+#include "cald/param/authalic_prepared.h"
 #include "cald/param/progressive_map.h"
+#include "cald/param/sobolev_metric.h"
 #include "cald/param/sparse_cholesky.h"
 
 namespace cald {
@@ -32,35 +34,6 @@ double seconds_since(Clock::time_point t) {
 }
 
 double dot(const Vertices& a, const Vertices& b) { return (a.array() * b.array()).sum(); }
-
-/// The metric of the descent, L + delta M: the object's cotangent Laplacian (weights made
-/// positive) plus its lumped mass, the object scaled to area 4 pi. Its inverse smooths the
-/// gradient over the surface (a Sobolev gradient), so that a step moves whole regions rather
-/// than single vertices. (Reweighting it by the current area ratios, as the stretch Laplacian
-/// of Yueh et al. 2019 does, was tried: it took more iterations on the shared meshes.)
-Eigen::SparseMatrix<double> sobolev_metric(const TriMesh& mesh, const Eigen::VectorXd& area,
-                                           double shift) {
-    // Only the lower triangle, which is all CHOLMOD reads, with the diagonal summed apart: 3
-    // entries a face instead of 12 (at 1M vertices the triplets were 384 MB).
-    const auto n = mesh.num_vertices();
-    Eigen::VectorXd diagonal = shift * lumped_vertex_areas(mesh, area);
-    std::vector<Eigen::Triplet<double>> t;
-    t.reserve(static_cast<std::size_t>(mesh.num_faces() * 3 + n));
-    const Eigen::Matrix<double, Eigen::Dynamic, 3> cot = corner_cotangents(mesh);
-    for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
-        for (int k = 0; k < 3; ++k) {
-            const double w = std::max(0.5 * cot(f, k), 0.05);
-            const int a = mesh.F(f, (k + 1) % 3), b = mesh.F(f, (k + 2) % 3);
-            diagonal(a) += w;
-            diagonal(b) += w;
-            t.emplace_back(std::max(a, b), std::min(a, b), -w);
-        }
-    }
-    for (Eigen::Index v = 0; v < n; ++v) t.emplace_back(v, v, diagonal(v));
-    Eigen::SparseMatrix<double> L(n, n);
-    L.setFromTriplets(t.begin(), t.end());
-    return L;
-}
 
 void project_to_tangent(const Vertices& points, Vertices& v) {
     for (Eigen::Index i = 0; i < points.rows(); ++i) {
@@ -86,42 +59,9 @@ void check_options(const AuthalicOptions& options, const std::string& function) 
     }
 }
 
-struct FactoredMetric {
-    std::unique_ptr<param_detail::SparseCholesky> factor;
-    double seconds = 0.0;
-};
-
-/// The metric of the descent factored, with the energy's object areas (scaled to 4 pi). It
-/// depends on the object alone, not on the map.
-FactoredMetric factor_metric(const TriMesh& object, const Eigen::VectorXd& area, double shift,
-                             const std::string& function) {
-    const auto t0 = Clock::now();
-    // CHOLMOD's default ordering tries AMD, then METIS where AMD fills in much, and keeps the
-    // better. On large meshes nested dissection wins, and the AMD attempt is wasted: at 256k
-    // vertices (a subdivided hippocampus) AMD's factor holds 22.8M entries against nested
-    // dissection's 13.6M, and at 1M 111M against 63M (1.9 GiB of memory). Below, AMD's cheaper
-    // analysis wins (at 64k: 0.03 s against 0.3 s). Below, too, the factor is converted to a
-    // simplicial one for faster solves; above, it stays supernodal, since the conversion would
-    // take the peak memory at 1M above 2 GiB.
-    using param_detail::SparseCholesky;
-    const bool large = object.num_vertices() >= 200000;
-    FactoredMetric m;
-    m.factor = std::make_unique<SparseCholesky>(
-        sobolev_metric(object, area, shift),
-        large ? SparseCholesky::Ordering::nested_dissection : SparseCholesky::Ordering::automatic,
-        large ? SparseCholesky::Solves::supernodal : SparseCholesky::Solves::simplicial);
-    if (!m.factor->ok()) {
-        throw NumericalError(function + ": the Sobolev metric of the " +
-                             std::to_string(object.num_vertices()) +
-                             "-vertex mesh could not be factored");
-    }
-    m.seconds = seconds_since(t0);
-    return m;
-}
-
 void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
              const AuthalicOptions& options, const param_detail::SparseCholesky& metric,
-             AuthalicResult& result, const std::string& function);
+             AuthalicResult& result, const std::string& function, bool with_metrics = true);
 
 }  // namespace
 
@@ -131,13 +71,14 @@ AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& op
     const TriMesh& object = mesh.mesh();
     const auto t0 = Clock::now();
     // The metric is factored on a second thread while the start is built: the collapse
-    // hierarchy and the vertex splits are serial. (The start's level descents run their energy
-    // loops on two threads too, so for a while there are three.)
+    // hierarchy and the vertex splits are serial. (The start factors its levels' metrics on a
+    // thread of its own, and its level descents run their energy loops on two threads, so for
+    // a while there are four.)
     // (async | deferred: where no thread can be made, the factorisation runs in get().)
     const AuthalicEnergy energy(object, options.shape_weight);
     auto metric = std::async(std::launch::async | std::launch::deferred, [&] {
-        FactoredMetric m = factor_metric(object, energy.object_areas(),
-                                         options.preconditioner_shift, "authalic_map");
+        param_detail::FactoredMetric m = param_detail::factor_sobolev_metric(
+            object, energy.object_areas(), options.preconditioner_shift, "authalic_map");
 #if defined(__GLIBC__)
         // The factorisation's temporaries (the ordering's graphs, the assembly) were freed in
         // this thread's malloc arena, which the descent's thread does not draw on. malloc_trim
@@ -172,7 +113,7 @@ AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& op
     result.initial_metrics = distortion_metrics(object, x);
     result.seconds_start = seconds_since(t0);
     const auto t1 = Clock::now();
-    const FactoredMetric factored = metric.get();
+    const param_detail::FactoredMetric factored = metric.get();
     result.seconds_factor = factored.seconds;
     result.seconds_factor_wait = seconds_since(t1);
     descend(object, energy, std::move(x), options, *factored.factor, result, "authalic_map");
@@ -198,8 +139,8 @@ AuthalicResult authalic_descent(const TriMesh& object, Vertices start,
     result.start_projection = "given";
     result.initial_metrics = distortion_metrics(object, start);
     const AuthalicEnergy energy(object, options.shape_weight);
-    const FactoredMetric factored = factor_metric(object, energy.object_areas(),
-                                                  options.preconditioner_shift, "authalic_descent");
+    const param_detail::FactoredMetric factored = param_detail::factor_sobolev_metric(
+        object, energy.object_areas(), options.preconditioner_shift, "authalic_descent");
     result.seconds_factor = factored.seconds;
     result.seconds_factor_wait = factored.seconds;
     descend(object, energy, std::move(start), options, *factored.factor, result,
@@ -207,11 +148,28 @@ AuthalicResult authalic_descent(const TriMesh& object, Vertices start,
     return result;
 }
 
+AuthalicResult param_detail::authalic_descent_prepared(const TriMesh& object,
+                                                       const AuthalicEnergy& energy,
+                                                       const SparseCholesky& metric, Vertices start,
+                                                       const AuthalicOptions& options) {
+    const std::string function = "authalic_descent_prepared";
+    check_options(options, function);
+    if (start.rows() != object.num_vertices()) {
+        throw InvalidArgumentError(function + ": the start has " + std::to_string(start.rows()) +
+                                   " points for " + std::to_string(object.num_vertices()) +
+                                   " vertices");
+    }
+    AuthalicResult result;
+    result.start_projection = "given";
+    descend(object, energy, std::move(start), options, metric, result, function, false);
+    return result;
+}
+
 namespace {
 
 void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
              const AuthalicOptions& options, const param_detail::SparseCholesky& metric,
-             AuthalicResult& result, const std::string& function) {
+             AuthalicResult& result, const std::string& function, bool with_metrics) {
     const auto t0 = Clock::now();
     Vertices g;
     double e = energy.value_and_gradient(x, g);
@@ -337,7 +295,7 @@ void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
         throw NumericalError(function + ": internal error: the map lost bijectivity (" +
                              std::to_string(result.certificate.folded_faces) + " folded faces)");
     }
-    result.final_metrics = distortion_metrics(object, x);
+    if (with_metrics) result.final_metrics = distortion_metrics(object, x);
     result.points = std::move(x);
 }
 

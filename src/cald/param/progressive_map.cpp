@@ -9,10 +9,15 @@
 #include <cassert>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
+#if defined(__GLIBC__)
+#include <malloc.h>  // malloc_trim
+#endif
 
 #include "cald/core/check.h"
 #include "cald/core/collapse_hierarchy.h"
@@ -20,6 +25,9 @@
 #include "cald/core/geometry.h"
 #include "cald/core/sphere.h"
 #include "cald/param/authalic.h"
+#include "cald/param/authalic_energy.h"
+#include "cald/param/authalic_prepared.h"
+#include "cald/param/sobolev_metric.h"
 #include "cald/param/tutte_map.h"
 #include "cald/param/vertex_fan.h"
 
@@ -39,6 +47,71 @@ double triangle_area(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const E
 using param_detail::FanFace;
 using param_detail::VertexFan;
 
+/// The splitter's current level as a mesh of its own, vertices in increasing original index
+/// (`vertices` gets their original indices).
+TriMesh level_mesh(const TriMesh& mesh, const VertexSplitter& splitter,
+                   std::vector<int>& vertices) {
+    const auto& alive = splitter.vertex_alive();
+    std::vector<int> index(alive.size(), -1);
+    vertices.clear();
+    for (std::size_t v = 0; v < alive.size(); ++v) {
+        if (!alive[v]) continue;
+        index[v] = static_cast<int>(vertices.size());
+        vertices.push_back(static_cast<int>(v));
+    }
+    TriMesh level;
+    level.V.resize(static_cast<Eigen::Index>(vertices.size()), 3);
+    for (std::size_t i = 0; i < vertices.size(); ++i) {
+        level.V.row(static_cast<Eigen::Index>(i)) = mesh.V.row(vertices[i]);
+    }
+    const auto& F = splitter.faces();
+    const auto& face_alive = splitter.face_alive();
+    level.F.resize(std::count(face_alive.begin(), face_alive.end(), char{1}), 3);
+    Eigen::Index row = 0;
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+        if (!face_alive[static_cast<std::size_t>(f)]) continue;
+        for (int k = 0; k < 3; ++k) level.F(row, k) = index[static_cast<std::size_t>(F(f, k))];
+        ++row;
+    }
+    return level;
+}
+
+/// A level of the start made ready for its descent: its mesh, energy and factored metric. They
+/// depend on the object and the collapses alone, not on the map, so they are made ahead.
+struct PreparedLevel {
+    TriMesh mesh;
+    std::vector<int> vertices;  ///< original index of each level vertex
+    AuthalicEnergy energy;
+    param_detail::FactoredMetric metric;
+};
+
+/// Makes the levels in order, with a splitter of its own that runs ahead of the Refiner's
+/// (splits are combinatorial: its level meshes are the Refiner's, bit for bit).
+class LevelFactory {
+  public:
+    LevelFactory(const TriMesh& mesh, const CollapseHierarchy& hierarchy, double shape_weight,
+                 double shift)
+        : mesh_(mesh), splitter_(hierarchy), shape_weight_(shape_weight), shift_(shift) {}
+
+    PreparedLevel make(Eigen::Index vertices) {
+        while (splitter_.alive_vertices() < vertices) (void)splitter_.split();
+        std::vector<int> original;
+        TriMesh level = level_mesh(mesh_, splitter_, original);
+        AuthalicEnergy energy(level, shape_weight_);
+        param_detail::FactoredMetric metric = param_detail::factor_sobolev_metric(
+            level, energy.object_areas(), shift_, "progressive_sphere_map");
+#if defined(__GLIBC__)
+        malloc_trim(0);  // the factorisation's temporaries, freed in this thread's arena
+#endif
+        return {std::move(level), std::move(original), std::move(energy), std::move(metric)};
+    }
+
+  private:
+    const TriMesh& mesh_;
+    VertexSplitter splitter_;
+    double shape_weight_, shift_;
+};
+
 class Refiner {
   public:
     Refiner(const GenusZeroMesh& mesh, const CollapseHierarchy& hierarchy,
@@ -48,7 +121,9 @@ class Refiner {
           options_(options),
           splitter_(hierarchy),
           points_(Vertices::Zero(mesh.mesh().num_vertices(), 3)),
-          fan_(points_, options.shape_weight) {}
+          fan_(points_, options.shape_weight),
+          factory_(mesh_, hierarchy, options.shape_weight, AuthalicOptions{}.preconditioner_shift) {
+    }
     Refiner(const Refiner&) = delete;  // fan_ points into points_
     Refiner& operator=(const Refiner&) = delete;
 
@@ -58,10 +133,23 @@ class Refiner {
         for (Eigen::Index f = 0; f < mesh_.num_faces(); ++f) {
             if (splitter_.face_alive()[static_cast<std::size_t>(f)]) level_area_ += face_area(f);
         }
-        double next_level = static_cast<double>(options_.first_level);
+        // The levels come where the mesh has grown by level_growth, which the collapses alone
+        // decide: each one's mesh, energy and metric are made on a second thread during the
+        // splits and the descent before it (async | deferred: with no thread, in get()).
         // A level within one growth step of the full mesh is left to the caller's descent of the
         // full mesh, which would redo its work (at 1M vertices it was a third of the start).
-        const double last_level = static_cast<double>(mesh_.num_vertices()) / options_.level_growth;
+        const std::vector<Eigen::Index> levels = level_sizes();
+        std::size_t next = 0;
+        std::future<PreparedLevel> prepared;
+        const auto prepare = [&] {
+            if (next < levels.size()) {
+                prepared = std::async(options_.prepare_levels_ahead
+                                          ? std::launch::async | std::launch::deferred
+                                          : std::launch::deferred,
+                                      [this, n = levels[next]] { return factory_.make(n); });
+            }
+        };
+        prepare();
         incident_.assign(static_cast<std::size_t>(mesh_.num_vertices()), {});
         in_region_.assign(static_cast<std::size_t>(mesh_.num_vertices()), 0);
         const auto& F = splitter_.faces();
@@ -100,11 +188,12 @@ class Refiner {
                 relax_region(c.removed, 1);
                 ++out.relaxed_splits;
             }
-            const auto alive = static_cast<double>(splitter_.alive_vertices());
-            if (alive >= next_level && alive <= last_level) {
-                out.level_iterations += optimise_level(out);
+            if (next < levels.size() && splitter_.alive_vertices() == levels[next]) {
+                PreparedLevel level = prepared.get();
+                ++next;
+                prepare();
+                out.level_iterations += optimise_level(out, &level);
                 ++out.levels;
-                while (next_level <= alive) next_level *= options_.level_growth;
             }
         }
         out.points = std::move(points_);
@@ -185,7 +274,8 @@ class Refiner {
         // zero area): map the base by the Tutte start, which a mesh this coarse does not
         // defeat. Its check may reverse the faces (a negative volume after forced collapses),
         // which mirrors the map; the certificate on the splitter's faces says so.
-        TriMesh coarse = level_mesh();
+        std::vector<int> vertices;
+        TriMesh coarse = level_mesh(mesh_, splitter_, vertices);
         const Faces faces = coarse.F;
         Vertices points;
         try {
@@ -203,51 +293,58 @@ class Refiner {
         }
     }
 
-    /// The current level as a mesh of its own, vertices in increasing original index.
-    TriMesh level_mesh() {
-        const auto& alive = splitter_.vertex_alive();
-        level_index_.assign(alive.size(), -1);
-        level_vertices_.clear();
-        for (std::size_t v = 0; v < alive.size(); ++v) {
-            if (!alive[v]) continue;
-            level_index_[v] = static_cast<int>(level_vertices_.size());
-            level_vertices_.push_back(static_cast<int>(v));
-        }
-        TriMesh level;
-        level.V.resize(static_cast<Eigen::Index>(level_vertices_.size()), 3);
-        for (std::size_t i = 0; i < level_vertices_.size(); ++i) {
-            level.V.row(static_cast<Eigen::Index>(i)) = mesh_.V.row(level_vertices_[i]);
-        }
-        const auto& F = splitter_.faces();
-        const auto& face_alive = splitter_.face_alive();
-        level.F.resize(std::count(face_alive.begin(), face_alive.end(), char{1}), 3);
-        Eigen::Index row = 0;
-        for (Eigen::Index f = 0; f < F.rows(); ++f) {
-            if (!face_alive[static_cast<std::size_t>(f)]) continue;
-            for (int k = 0; k < 3; ++k) {
-                level.F(row, k) = level_index_[static_cast<std::size_t>(F(f, k))];
+    /// The vertex counts at which levels are optimised: each first reached where the mesh has
+    /// grown by level_growth since the last, from first_level to #V / level_growth.
+    [[nodiscard]] std::vector<Eigen::Index> level_sizes() const {
+        std::vector<Eigen::Index> sizes;
+        double next_level = static_cast<double>(options_.first_level);
+        const double last_level = static_cast<double>(mesh_.num_vertices()) / options_.level_growth;
+        for (Eigen::Index n = splitter_.alive_vertices() + 1; n <= mesh_.num_vertices(); ++n) {
+            const auto alive = static_cast<double>(n);
+            if (alive >= next_level && alive <= last_level) {
+                sizes.push_back(n);
+                while (next_level <= alive) next_level *= options_.level_growth;
             }
-            ++row;
         }
-        return level;
+        return sizes;
     }
 
-    int optimise_level(ProgressiveMap& out) {
+    /// The authalic descent of the current level: of `prepared` if given (made for this
+    /// level), else of a level made here (a rescue's).
+    int optimise_level(ProgressiveMap& out, PreparedLevel* prepared = nullptr) {
         const auto t0 = Clock::now();
-        const TriMesh level = level_mesh();
-        Vertices start(level.num_vertices(), 3);
-        for (std::size_t i = 0; i < level_vertices_.size(); ++i) {
-            start.row(static_cast<Eigen::Index>(i)) = points_.row(level_vertices_[i]);
+        std::optional<PreparedLevel> own;
+        if (prepared == nullptr) {
+            own.emplace(factory_made_here());
+            prepared = &*own;
+        }
+        const std::vector<int>& vertices = prepared->vertices;
+        Vertices start(static_cast<Eigen::Index>(vertices.size()), 3);
+        for (std::size_t i = 0; i < vertices.size(); ++i) {
+            start.row(static_cast<Eigen::Index>(i)) = points_.row(vertices[i]);
         }
         AuthalicOptions o;
         o.shape_weight = options_.shape_weight;
         o.max_iterations = options_.level_iterations;
-        const AuthalicResult r = authalic_descent(level, std::move(start), o);
-        for (std::size_t i = 0; i < level_vertices_.size(); ++i) {
-            points_.row(level_vertices_[i]) = r.points.row(static_cast<Eigen::Index>(i));
+        // Every split kept the level certified, so it is not certified again here.
+        const AuthalicResult r = param_detail::authalic_descent_prepared(
+            prepared->mesh, prepared->energy, *prepared->metric.factor, std::move(start), o);
+        for (std::size_t i = 0; i < vertices.size(); ++i) {
+            points_.row(vertices[i]) = r.points.row(static_cast<Eigen::Index>(i));
         }
         out.seconds_levels += seconds_since(t0);
         return r.iterations;
+    }
+
+    /// The current level made on this thread.
+    [[nodiscard]] PreparedLevel factory_made_here() const {
+        std::vector<int> original;
+        TriMesh level = level_mesh(mesh_, splitter_, original);
+        AuthalicEnergy energy(level, options_.shape_weight);
+        param_detail::FactoredMetric metric = param_detail::factor_sobolev_metric(
+            level, energy.object_areas(), AuthalicOptions{}.preconditioner_shift,
+            "progressive_sphere_map");
+        return {std::move(level), std::move(original), std::move(energy), std::move(metric)};
     }
 
     /// Puts the vertex of a split on the sphere so that all its faces stay positive; false
@@ -415,9 +512,10 @@ class Refiner {
     Vertices points_;
     VertexFan fan_;
     double level_area_ = 0.0;
-    std::vector<int> fan_ids_, region_, level_index_, level_vertices_;
+    std::vector<int> fan_ids_, region_;
     std::vector<char> in_region_;
     std::vector<std::vector<int>> incident_;  ///< alive faces of each alive vertex
+    LevelFactory factory_;  ///< used by one thread at a time (run's futures, in turn)
 };
 
 }  // namespace

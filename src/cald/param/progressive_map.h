@@ -56,6 +56,11 @@ struct ProgressiveMapOptions {
     /// relax_sweeps = 0 the moves of rings (in rescues too).
     double relax_ratio = 0.2;
     int relax_sweeps = 2;
+    /// Each level's mesh, energy and factored metric, which depend on the collapses and the
+    /// object alone, are made on a second thread while the splits and the descent before it
+    /// run. false: on the calling thread, when the level comes (the map is the same, bit for
+    /// bit).
+    bool prepare_levels_ahead = true;
 };
 
 struct ProgressiveMap {
