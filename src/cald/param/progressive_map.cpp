@@ -85,6 +85,17 @@ struct PreparedLevel {
     param_detail::FactoredMetric metric;
 };
 
+/// The splitter's current level made ready, with the energy's mu and the metric's shift.
+PreparedLevel prepare_level(const TriMesh& mesh, const VertexSplitter& splitter,
+                            double shape_weight, double shift) {
+    std::vector<int> original;
+    TriMesh level = level_mesh(mesh, splitter, original);
+    AuthalicEnergy energy(level, shape_weight);
+    param_detail::FactoredMetric metric = param_detail::factor_sobolev_metric(
+        level, energy.object_areas(), shift, "progressive_sphere_map");
+    return {std::move(level), std::move(original), std::move(energy), std::move(metric)};
+}
+
 /// Makes the levels in order, with a splitter of its own that runs ahead of the Refiner's
 /// (splits are combinatorial: its level meshes are the Refiner's, bit for bit).
 class LevelFactory {
@@ -95,15 +106,11 @@ class LevelFactory {
 
     PreparedLevel make(Eigen::Index vertices) {
         while (splitter_.alive_vertices() < vertices) (void)splitter_.split();
-        std::vector<int> original;
-        TriMesh level = level_mesh(mesh_, splitter_, original);
-        AuthalicEnergy energy(level, shape_weight_);
-        param_detail::FactoredMetric metric = param_detail::factor_sobolev_metric(
-            level, energy.object_areas(), shift_, "progressive_sphere_map");
+        PreparedLevel level = prepare_level(mesh_, splitter_, shape_weight_, shift_);
 #if defined(__GLIBC__)
         malloc_trim(0);  // the factorisation's temporaries, freed in this thread's arena
 #endif
-        return {std::move(level), std::move(original), std::move(energy), std::move(metric)};
+        return level;
     }
 
   private:
@@ -315,7 +322,8 @@ class Refiner {
         const auto t0 = Clock::now();
         std::optional<PreparedLevel> own;
         if (prepared == nullptr) {
-            own.emplace(factory_made_here());
+            own.emplace(prepare_level(mesh_, splitter_, options_.shape_weight,
+                                      AuthalicOptions{}.preconditioner_shift));
             prepared = &*own;
         }
         const std::vector<int>& vertices = prepared->vertices;
@@ -334,17 +342,6 @@ class Refiner {
         }
         out.seconds_levels += seconds_since(t0);
         return r.iterations;
-    }
-
-    /// The current level made on this thread.
-    [[nodiscard]] PreparedLevel factory_made_here() const {
-        std::vector<int> original;
-        TriMesh level = level_mesh(mesh_, splitter_, original);
-        AuthalicEnergy energy(level, options_.shape_weight);
-        param_detail::FactoredMetric metric = param_detail::factor_sobolev_metric(
-            level, energy.object_areas(), AuthalicOptions{}.preconditioner_shift,
-            "progressive_sphere_map");
-        return {std::move(level), std::move(original), std::move(energy), std::move(metric)};
     }
 
     /// Puts the vertex of a split on the sphere so that all its faces stay positive; false
