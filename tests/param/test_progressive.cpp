@@ -10,8 +10,10 @@
 #include "cald/core/sphere.h"
 #include "cald/param/authalic.h"
 #include "cald/param/authalic_energy.h"
+#include "cald/param/authalic_prepared.h"
 #include "cald/param/bijectivity.h"
 #include "cald/param/progressive_map.h"
+#include "cald/param/sobolev_metric.h"
 #include "support/hedgehog.h"
 
 namespace cald {
@@ -209,6 +211,23 @@ TEST(AuthalicDescentTest, RefusesAStartThatIsNotABijectionAndNamesTheFold) {
 TEST(AuthalicDescentTest, RefusesAStartOfTheWrongSize) {
     const TriMesh s = icosphere(1);
     EXPECT_THROW((void)authalic_descent(s, Vertices::Zero(3, 3)), InvalidArgumentError);
+}
+
+TEST(AuthalicDescentTest, ThePreparedDescentRefusesAStartOfTheWrongSizeAndSaysSo) {
+    const TriMesh s = icosphere(1);
+    const AuthalicEnergy energy(s, 0.01);
+    const param_detail::FactoredMetric metric =
+        param_detail::factor_sobolev_metric(s, energy.object_areas(), 1.0, "test");
+    try {
+        (void)param_detail::authalic_descent_prepared(s, energy, *metric.factor,
+                                                      Vertices::Zero(3, 3), {});
+        FAIL() << "expected InvalidArgumentError";
+    } catch (const InvalidArgumentError& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("3 points for " + std::to_string(s.num_vertices()) + " vertices"),
+                  std::string::npos)
+            << what;
+    }
 }
 
 }  // namespace

@@ -59,6 +59,17 @@ void check_options(const AuthalicOptions& options, const std::string& function) 
     }
 }
 
+/// The checks every descent makes of its arguments before any work.
+void check_start(const TriMesh& object, const Vertices& start, const AuthalicOptions& options,
+                 const std::string& function) {
+    check_options(options, function);
+    if (start.rows() != object.num_vertices()) {
+        throw InvalidArgumentError(function + ": the start has " + std::to_string(start.rows()) +
+                                   " points for " + std::to_string(object.num_vertices()) +
+                                   " vertices");
+    }
+}
+
 void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
              const AuthalicOptions& options, const param_detail::SparseCholesky& metric,
              AuthalicResult& result, const std::string& function, bool with_metrics = true);
@@ -122,12 +133,7 @@ AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& op
 
 AuthalicResult authalic_descent(const TriMesh& object, Vertices start,
                                 const AuthalicOptions& options) {
-    check_options(options, "authalic_descent");
-    if (start.rows() != object.num_vertices()) {
-        throw InvalidArgumentError("authalic_descent: the start has " +
-                                   std::to_string(start.rows()) + " points for " +
-                                   std::to_string(object.num_vertices()) + " vertices");
-    }
+    check_start(object, start, options, "authalic_descent");
     const MapCertificate c = certify_spherical_map(object.F, start);
     if (!c.bijective()) {
         throw InvalidArgumentError("authalic_descent: the start is not a bijection (" +
@@ -153,12 +159,7 @@ AuthalicResult param_detail::authalic_descent_prepared(const TriMesh& object,
                                                        const SparseCholesky& metric, Vertices start,
                                                        const AuthalicOptions& options) {
     const std::string function = "authalic_descent_prepared";
-    check_options(options, function);
-    if (start.rows() != object.num_vertices()) {
-        throw InvalidArgumentError(function + ": the start has " + std::to_string(start.rows()) +
-                                   " points for " + std::to_string(object.num_vertices()) +
-                                   " vertices");
-    }
+    check_start(object, start, options, function);
     AuthalicResult result;
     result.start_projection = "given";
     descend(object, energy, std::move(start), options, metric, result, function, false);

@@ -85,38 +85,39 @@ struct PreparedLevel {
     param_detail::FactoredMetric metric;
 };
 
-/// The splitter's current level made ready, with the energy's mu and the metric's shift.
-PreparedLevel prepare_level(const TriMesh& mesh, const VertexSplitter& splitter,
-                            double shape_weight, double shift) {
-    std::vector<int> original;
-    TriMesh level = level_mesh(mesh, splitter, original);
-    AuthalicEnergy energy(level, shape_weight);
-    param_detail::FactoredMetric metric = param_detail::factor_sobolev_metric(
-        level, energy.object_areas(), shift, "progressive_sphere_map");
-    return {std::move(level), std::move(original), std::move(energy), std::move(metric)};
-}
-
 /// Makes the levels in order, with a splitter of its own that runs ahead of the Refiner's
 /// (splits are combinatorial: its level meshes are the Refiner's, bit for bit).
 class LevelFactory {
   public:
-    LevelFactory(const TriMesh& mesh, const CollapseHierarchy& hierarchy, double shape_weight,
-                 double shift)
-        : mesh_(mesh), splitter_(hierarchy), shape_weight_(shape_weight), shift_(shift) {}
+    LevelFactory(const TriMesh& mesh, const CollapseHierarchy& hierarchy, double shape_weight)
+        : mesh_(mesh), splitter_(hierarchy), shape_weight_(shape_weight) {}
 
+    /// The next level, of `vertices` vertices, made with this factory's splitter.
     PreparedLevel make(Eigen::Index vertices) {
         while (splitter_.alive_vertices() < vertices) (void)splitter_.split();
-        PreparedLevel level = prepare_level(mesh_, splitter_, shape_weight_, shift_);
+        PreparedLevel level = prepare(splitter_);
 #if defined(__GLIBC__)
         malloc_trim(0);  // the factorisation's temporaries, freed in this thread's arena
 #endif
         return level;
     }
 
+    /// The current level of any splitter of the same hierarchy (a rescue's, on the caller's
+    /// thread; it reads nothing that make() changes).
+    [[nodiscard]] PreparedLevel prepare(const VertexSplitter& splitter) const {
+        std::vector<int> original;
+        TriMesh level = level_mesh(mesh_, splitter, original);
+        AuthalicEnergy energy(level, shape_weight_);
+        param_detail::FactoredMetric metric = param_detail::factor_sobolev_metric(
+            level, energy.object_areas(), AuthalicOptions{}.preconditioner_shift,
+            "progressive_sphere_map");
+        return {std::move(level), std::move(original), std::move(energy), std::move(metric)};
+    }
+
   private:
     const TriMesh& mesh_;
     VertexSplitter splitter_;
-    double shape_weight_, shift_;
+    double shape_weight_;
 };
 
 class Refiner {
@@ -129,8 +130,7 @@ class Refiner {
           splitter_(hierarchy),
           points_(Vertices::Zero(mesh.mesh().num_vertices(), 3)),
           fan_(points_, options.shape_weight),
-          factory_(mesh_, hierarchy, options.shape_weight, AuthalicOptions{}.preconditioner_shift) {
-    }
+          factory_(mesh_, hierarchy, options.shape_weight) {}
     Refiner(const Refiner&) = delete;  // fan_ points into points_
     Refiner& operator=(const Refiner&) = delete;
 
@@ -306,9 +306,10 @@ class Refiner {
         std::vector<Eigen::Index> sizes;
         double next_level = static_cast<double>(options_.first_level);
         const double last_level = static_cast<double>(mesh_.num_vertices()) / options_.level_growth;
-        for (Eigen::Index n = splitter_.alive_vertices() + 1; n <= mesh_.num_vertices(); ++n) {
+        for (Eigen::Index n = splitter_.alive_vertices() + 1; static_cast<double>(n) <= last_level;
+             ++n) {
             const auto alive = static_cast<double>(n);
-            if (alive >= next_level && alive <= last_level) {
+            if (alive >= next_level) {
                 sizes.push_back(n);
                 while (next_level <= alive) next_level *= options_.level_growth;
             }
@@ -322,8 +323,7 @@ class Refiner {
         const auto t0 = Clock::now();
         std::optional<PreparedLevel> own;
         if (prepared == nullptr) {
-            own.emplace(prepare_level(mesh_, splitter_, options_.shape_weight,
-                                      AuthalicOptions{}.preconditioner_shift));
+            own.emplace(factory_.prepare(splitter_));
             prepared = &*own;
         }
         const std::vector<int>& vertices = prepared->vertices;
