@@ -39,7 +39,10 @@ cald_test(test_param
     param/test_metrics.cpp
     param/test_progressive.cpp
     param/test_sparse_cholesky.cpp
+    param/test_tree_solve.cpp
     param/test_vertex_fan.cpp)
+# test_tree_solve makes CHOLMOD factors of its own and sets OpenMP's thread count.
+target_link_libraries(test_param PRIVATE CHOLMOD::CHOLMOD OpenMP::OpenMP_CXX)
 
 cald_test(test_remesh
     remesh/test_geometry_image.cpp

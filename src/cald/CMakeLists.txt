@@ -74,6 +74,7 @@ add_library(cald_param
     param/progressive_map.cpp
     param/sobolev_metric.cpp
     param/sparse_cholesky.cpp
+    param/tree_solve.cpp
     param/tutte_map.cpp
     param/untangle.cpp
     param/vertex_fan.cpp)

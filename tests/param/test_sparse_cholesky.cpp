@@ -54,31 +54,39 @@ TEST(SparseCholesky, SolvesAsEigensOwnFactorisationDoes) {
     const Eigen::MatrixXd expected = reference.solve(b);
     for (auto ordering :
          {SparseCholesky::Ordering::automatic, SparseCholesky::Ordering::nested_dissection}) {
-        for (auto solves :
-             {SparseCholesky::Solves::simplicial, SparseCholesky::Solves::supernodal}) {
-            const SparseCholesky solver(A, ordering, solves);
-            ASSERT_TRUE(solver.ok());
-            const Eigen::MatrixXd x = solver.solve(b);
-            EXPECT_LT((x - expected).cwiseAbs().maxCoeff(), 1e-9 * expected.cwiseAbs().maxCoeff());
-            EXPECT_LT((A * x - b).cwiseAbs().maxCoeff(), 1e-9);
-            // Its lower triangle alone is all it reads (authalic.cpp assembles only that).
-            const Eigen::SparseMatrix<double> lower = A.triangularView<Eigen::Lower>();
-            const SparseCholesky from_lower(lower, ordering, solves);
-            ASSERT_TRUE(from_lower.ok());
-            EXPECT_LT((from_lower.solve(b) - x).cwiseAbs().maxCoeff(),
-                      1e-12 * x.cwiseAbs().maxCoeff());
-        }
+        const SparseCholesky solver(A, ordering);
+        ASSERT_TRUE(solver.ok());
+        const Eigen::MatrixXd x = solver.solve(b);
+        EXPECT_LT((x - expected).cwiseAbs().maxCoeff(), 1e-9 * expected.cwiseAbs().maxCoeff());
+        EXPECT_LT((A * x - b).cwiseAbs().maxCoeff(), 1e-9);
+        // Its lower triangle alone is all it reads (sobolev_metric.cpp assembles only that).
+        const Eigen::SparseMatrix<double> lower = A.triangularView<Eigen::Lower>();
+        const SparseCholesky from_lower(lower, ordering);
+        ASSERT_TRUE(from_lower.ok());
+        EXPECT_LT((from_lower.solve(b) - x).cwiseAbs().maxCoeff(), 1e-12 * x.cwiseAbs().maxCoeff());
     }
+}
+
+TEST(SparseCholesky, SolvesATinySystem) {
+    // Below CHOLMOD's own switch to supernodal (a 3 x 3 system): still supernodal, for TreeSolve.
+    Eigen::SparseMatrix<double> A(3, 3);
+    A.insert(0, 0) = 2.0;
+    A.insert(1, 1) = 3.0;
+    A.insert(2, 2) = 4.0;
+    A.insert(1, 0) = -1.0;
+    A.insert(0, 1) = -1.0;
+    const SparseCholesky solver(A);
+    ASSERT_TRUE(solver.ok());
+    const Eigen::MatrixXd x = solver.solve(Eigen::MatrixXd::Ones(3, 1));
+    EXPECT_LT((A * x - Eigen::MatrixXd::Ones(3, 1)).cwiseAbs().maxCoeff(), 1e-14);
 }
 
 TEST(SparseCholesky, RefusesAMatrixThatIsNotPositiveDefinite) {
     Eigen::SparseMatrix<double> A = laplacian_plus_mass(1);
     A.coeffRef(5, 5) = -1.0;
-    for (auto solves : {SparseCholesky::Solves::simplicial, SparseCholesky::Solves::supernodal}) {
-        const SparseCholesky solver(A, SparseCholesky::Ordering::automatic, solves);
-        EXPECT_FALSE(solver.ok());
-        EXPECT_THROW((void)solver.solve(Eigen::MatrixXd::Ones(A.rows(), 1)), NumericalError);
-    }
+    const SparseCholesky solver(A, SparseCholesky::Ordering::automatic);
+    EXPECT_FALSE(solver.ok());
+    EXPECT_THROW((void)solver.solve(Eigen::MatrixXd::Ones(A.rows(), 1)), NumericalError);
 }
 
 /// Tests that set OpenBLAS's thread count: skipped where the BLAS under CHOLMOD is not
@@ -113,8 +121,7 @@ TEST_F(SparseCholeskyOpenBlas, SameBitsWhateverTheBlasThreadCount) {
     std::vector<Eigen::MatrixXd> solutions;
     for (int threads : {1, 2, 4}) {
         set(threads);
-        const SparseCholesky solver(A, SparseCholesky::Ordering::automatic,
-                                    SparseCholesky::Solves::supernodal);
+        const SparseCholesky solver(A, SparseCholesky::Ordering::automatic);
         ASSERT_TRUE(solver.ok());
         solutions.push_back(solver.solve(b));
     }
@@ -130,15 +137,13 @@ TEST_F(SparseCholeskyOpenBlas, ConcurrentFactorisationsKeepOneBlasThread) {
     const Eigen::MatrixXd b = right_hand_sides(A.rows());
     set(1);
     const Eigen::MatrixXd expected =
-        SparseCholesky(A, SparseCholesky::Ordering::automatic, SparseCholesky::Solves::supernodal)
-            .solve(b);
+        SparseCholesky(A, SparseCholesky::Ordering::automatic).solve(b);
     set(2);
     std::vector<Eigen::MatrixXd> solutions(4);
     std::vector<std::thread> threads;
     for (std::size_t k = 0; k < solutions.size(); ++k) {
         threads.emplace_back([&, k] {
-            const SparseCholesky solver(A, SparseCholesky::Ordering::automatic,
-                                        SparseCholesky::Solves::supernodal);
+            const SparseCholesky solver(A, SparseCholesky::Ordering::automatic);
             solutions[k] = solver.solve(b);
         });
     }

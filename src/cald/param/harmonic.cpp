@@ -116,12 +116,9 @@ Eigen::MatrixXd solve_harmonic(const Topology& topology, const Eigen::VectorXd& 
     }
     Eigen::SparseMatrix<double> A(count, count);
     A.setFromTriplets(triplets.begin(), triplets.end());
-    // Solved once (with several right-hand sides): the factor stays supernodal, and large
-    // systems take nested dissection, as the authalic metric does (authalic.cpp).
-    const SparseCholesky solver(A,
-                                count >= 200000 ? SparseCholesky::Ordering::nested_dissection
-                                                : SparseCholesky::Ordering::automatic,
-                                SparseCholesky::Solves::supernodal);
+    // Large systems take nested dissection, as the authalic metric does (sobolev_metric.cpp).
+    const SparseCholesky solver(A, count >= 200000 ? SparseCholesky::Ordering::nested_dissection
+                                                   : SparseCholesky::Ordering::automatic);
     if (!solver.ok()) {
         throw NumericalError("solve_harmonic: the " + std::to_string(count) +
                              "-unknown Laplacian system could not be factored (not positive "

@@ -50,15 +50,13 @@ FactoredMetric factor_sobolev_metric(const TriMesh& object, const Eigen::VectorX
     // better. On large meshes nested dissection wins, and the AMD attempt is wasted: at 256k
     // vertices (a subdivided hippocampus) AMD's factor holds 22.8M entries against nested
     // dissection's 13.6M, and at 1M 111M against 63M (1.9 GiB of memory). Below, AMD's cheaper
-    // analysis wins (at 64k: 0.03 s against 0.3 s). Below, too, the factor is converted to a
-    // simplicial one for faster solves; above, it stays supernodal, since the conversion would
-    // take the peak memory at 1M above 2 GiB.
+    // analysis wins (at 64k: 0.03 s against 0.3 s, on the thread beside the start, where the
+    // extra time slowed the start as much as the faster solves gained).
     const bool large = object.num_vertices() >= 200000;
     FactoredMetric m;
     m.factor = std::make_unique<SparseCholesky>(
         sobolev_metric(object, area, shift),
-        large ? SparseCholesky::Ordering::nested_dissection : SparseCholesky::Ordering::automatic,
-        large ? SparseCholesky::Solves::supernodal : SparseCholesky::Solves::simplicial);
+        large ? SparseCholesky::Ordering::nested_dissection : SparseCholesky::Ordering::automatic);
     if (!m.factor->ok()) {
         throw NumericalError(function + ": the Sobolev metric of the " +
                              std::to_string(object.num_vertices()) +

@@ -26,8 +26,8 @@ struct FactoredMetric {
     double seconds = 0.0;
 };
 
-/// sobolev_metric factored (nested dissection and supernodal solves from 200k vertices,
-/// CHOLMOD's automatic ordering and simplicial solves below).
+/// sobolev_metric factored (nested dissection from 200k vertices, CHOLMOD's automatic ordering
+/// below), its solves shared by two threads (tree_solve.h).
 /// \throw NumericalError (naming `function`) if it is not positive definite
 [[nodiscard]] FactoredMetric factor_sobolev_metric(const TriMesh& object,
                                                    const Eigen::VectorXd& area, double shift,

@@ -8,8 +8,10 @@
 
 #include <Eigen/CholmodSupport>
 #include <mutex>
+#include <optional>
 
 #include "cald/core/errors.h"
+#include "cald/param/tree_solve.h"
 
 namespace cald::param_detail {
 namespace {
@@ -71,24 +73,21 @@ class SerialBlas {
 }  // namespace
 
 struct SparseCholesky::Factor {
-    Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> llt;
+    /// Eigen's wrapper, opened for the factor it holds.
+    struct Llt : Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> {
+        [[nodiscard]] const cholmod_factor* factor() const { return m_cholmodFactor; }
+    };
+    Llt llt;
+    std::optional<TreeSolve> tree;  ///< the solves of a supernodal factor
 };
 
 SparseCholesky::~SparseCholesky() = default;
 
-SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& matrix, Ordering ordering,
-                               Solves solves)
+SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& matrix, Ordering ordering)
     : factor_(std::make_unique<Factor>()) {
     cholmod_common& c = factor_->llt.cholmod();
     c.print = 0;  // the library never prints: a failure is ok() == false, for the caller to report
-    if (solves == Solves::simplicial) {
-        // A packed, monotonic simplicial LL' after factoring.
-        c.final_asis = 0;
-        c.final_super = 0;
-        c.final_ll = 1;
-        c.final_pack = 1;
-        c.final_monotonic = 1;
-    }
+    c.supernodal = CHOLMOD_SUPERNODAL;  // what TreeSolve reads, whatever the matrix's size
     if (ordering == Ordering::nested_dissection) {
         c.nmethods = 1;
         c.method[0].ordering = CHOLMOD_NESDIS;
@@ -100,17 +99,12 @@ SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& matrix, Orderi
     if (c.status < CHOLMOD_OK) return;
     factor_->llt.factorize(matrix);
     ok_ = c.status >= CHOLMOD_OK && factor_->llt.info() == Eigen::Success;
+    if (ok_) factor_->tree.emplace(*factor_->llt.factor());
 }
 
 Eigen::MatrixXd SparseCholesky::solve(const Eigen::MatrixXd& rhs) const {
     if (!ok_) throw NumericalError("SparseCholesky::solve: there is no factor to solve with");
-    // A supernodal factor's solve calls the BLAS (a simplicial one does not).
-    const SerialBlas serial;
-    Eigen::MatrixXd x = factor_->llt.solve(rhs);
-    if (factor_->llt.info() != Eigen::Success) {
-        throw NumericalError("SparseCholesky::solve: CHOLMOD's solve failed (out of memory?)");
-    }
-    return x;
+    return factor_->tree->solve(rhs);
 }
 
 }  // namespace cald::param_detail

@@ -10,12 +10,12 @@
 //   against 2.14 s at 256k vertices, 0.30 s against 0.95 s at 64k; in the authalic map at 1M
 //   vertices the factorisation went 28.9 s -> 12.9 s (its nested-dissection analysis, 7 s, is
 //   now the larger part).
-// - The factor can then be converted to a simplicial LL' (CHOLMOD's final_super = 0), whose
-//   solves need no BLAS: with three right-hand sides 1.4x faster at 64k vertices, about the
-//   same at 256k. The conversion holds both forms at once, which raises the peak memory (the
-//   authalic metric at 1M vertices: 1938 -> 2083 MiB), and pays only for many solves: the
-//   caller chooses (authalic.cpp converts below 200k vertices; a harmonic system, solved once,
-//   is never converted).
+// - The solves are tree_solve.h's, on two threads, not CHOLMOD's: with three right-hand sides
+//   CHOLMOD's supernodal solve makes small BLAS calls on one thread. Against it, on the metric
+//   of the subdivided hippocampus: 20.6 -> 8.7 ms at 64k vertices (nested dissection), 84.6 ->
+//   43.9 ms at 256k. Until session 10 the metric's factor was converted to a simplicial one
+//   below 200k vertices for faster solves (16 ms at 64k, AMD); the tree solve beats that too,
+//   without the conversion, which held both forms in memory at once.
 // - OpenBLAS runs on one thread while CHOLMOD runs. A threaded OpenBLAS splits its blocks by
 //   its thread count, and the factor then differs in the last bits between 1 and 2 threads
 //   (measured: 6.3109220630324678 against ...732 in one solution entry); cald promises the same
@@ -42,23 +42,18 @@ class SparseCholesky {
         nested_dissection,
     };
 
-    enum class Solves {
-        simplicial,  ///< convert the factor after factoring: faster solves, more peak memory
-        supernodal,  ///< keep it as it is
-    };
-
     /// Analyses and factors `matrix` (its lower triangle is read). ok() tells whether it was
     /// positive definite.
     explicit SparseCholesky(const Eigen::SparseMatrix<double>& matrix,
-                            Ordering ordering = Ordering::automatic,
-                            Solves solves = Solves::simplicial);
+                            Ordering ordering = Ordering::automatic);
     ~SparseCholesky();
     SparseCholesky(const SparseCholesky&) = delete;
     SparseCholesky& operator=(const SparseCholesky&) = delete;
 
     [[nodiscard]] bool ok() const { return ok_; }
-    /// The solution of matrix * x = rhs, one column per right-hand side.
-    /// \throw NumericalError if not ok(), or CHOLMOD's solve fails (out of memory)
+    /// The solution of matrix * x = rhs, one column per right-hand side; the same bits for any
+    /// thread count.
+    /// \throw NumericalError if not ok()
     [[nodiscard]] Eigen::MatrixXd solve(const Eigen::MatrixXd& rhs) const;
 
   private:
