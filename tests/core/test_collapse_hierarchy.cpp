@@ -130,5 +130,41 @@ TEST(CollapseHierarchyTest, IsDeterministic) {
     }
 }
 
+TEST(CollapseHierarchyTest, ConsecutiveSplitsRarelyTouchEachOthersVertices) {
+    // Undone in order, a split may be placed together with the splits before it while its ring
+    // holds none of their vertices (progressive_map.cpp). The collapses come in epochs in which
+    // none removes a neighbour of an earlier one, so runs of such splits are long: 80 splits on
+    // average here, against 21 with the collapses in plain cost order (and under 3 on a
+    // subdivided hippocampus).
+    const GenusZeroMesh mesh(ellipsoid({1.0, 2.0, 0.7}, 4));
+    const CollapseHierarchy h = build_collapse_hierarchy(mesh);
+    VertexSplitter splitter(h);
+    std::vector<char> in_run(static_cast<std::size_t>(mesh.mesh().num_vertices()), 0);
+    std::vector<int> run;
+    std::size_t runs = 1, splits = 0;
+    while (splitter.remaining() > 0) {
+        const HalfEdgeCollapse& c = splitter.split();
+        ++splits;
+        bool independent = true;
+        const auto& F = splitter.faces();
+        for (Eigen::Index f = 0; f < F.rows(); ++f) {
+            if (!splitter.face_alive()[static_cast<std::size_t>(f)]) continue;
+            const bool on_v = F(f, 0) == c.removed || F(f, 1) == c.removed || F(f, 2) == c.removed;
+            for (int k = 0; k < 3 && on_v; ++k) {
+                if (in_run[static_cast<std::size_t>(F(f, k))] != 0) independent = false;
+            }
+        }
+        if (!independent) {
+            for (const int v : run) in_run[static_cast<std::size_t>(v)] = 0;
+            run.clear();
+            ++runs;
+        }
+        run.push_back(c.removed);
+        in_run[static_cast<std::size_t>(c.removed)] = 1;
+    }
+    EXPECT_GE(static_cast<double>(splits) / static_cast<double>(runs), 60.0)
+        << splits << " splits in " << runs << " runs";
+}
+
 }  // namespace
 }  // namespace cald

@@ -82,6 +82,23 @@ TEST(ProgressiveMapTest, LevelsPreparedAheadGiveTheSameMapAsLevelsMadeInTurn) {
     EXPECT_EQ(a.points, b.points);
 }
 
+TEST(ProgressiveMapTest, SplitsPlacedTogetherGiveTheSameMapAsSplitsOneAtATime) {
+    // The hedgehog's spikes squeeze fans, so batches also end at splits whose rings are moved.
+    for (const TriMesh& m : {ellipsoid({2.0, 1.0, 0.5}, 4), test::hedgehog()}) {
+        const GenusZeroMesh mesh(m);
+        ProgressiveMapOptions together, alone;
+        alone.parallel_splits = false;
+        const ProgressiveMap a = progressive_sphere_map(mesh, together);
+        const ProgressiveMap b = progressive_sphere_map(mesh, alone);
+        EXPECT_EQ(a.relaxed_splits, b.relaxed_splits);
+        EXPECT_EQ(a.rescues, b.rescues);
+        EXPECT_EQ(a.level_iterations, b.level_iterations);
+        EXPECT_EQ(a.points, b.points);
+    }
+    const GenusZeroMesh hedgehog(test::hedgehog());
+    EXPECT_GT(progressive_sphere_map(hedgehog).relaxed_splits, 0);
+}
+
 TEST(ProgressiveMapTest, OutOfRangeOptionsAreRefused) {
     const GenusZeroMesh mesh(icosphere(1));
     ProgressiveMapOptions o;

@@ -124,6 +124,7 @@ class Collapser {
           quadric_(static_cast<std::size_t>(mesh.num_vertices())),
           version_(static_cast<std::size_t>(mesh.num_vertices()), 0),
           mark_(static_cast<std::size_t>(mesh.num_vertices()), 0),
+          lock_(static_cast<std::size_t>(mesh.num_vertices()), 0),
           face_alive_(static_cast<std::size_t>(mesh.num_faces()), 1),
           vertex_alive_(static_cast<std::size_t>(mesh.num_vertices()), 1),
           alive_(mesh.num_vertices()) {
@@ -160,7 +161,18 @@ class Collapser {
                 }
             }
             progress = false;
-            while (alive_ > target && !queue_.empty()) {
+            deferred_.clear();
+            ++epoch_;
+            epoch_collapses_ = 0;
+            while (alive_ > target && (!queue_.empty() || !deferred_.empty())) {
+                // An epoch ends after kEpoch collapses, or when only deferred candidates are
+                // left: its locks go, and the candidates it deferred come back.
+                if (epoch_collapses_ == kEpoch || queue_.empty()) {
+                    for (const Candidate& d : deferred_) queue_.push(d);
+                    deferred_.clear();
+                    ++epoch_;
+                    epoch_collapses_ = 0;
+                }
                 // Most of the queue goes stale (each collapse re-queues the edges round the
                 // kept vertex). At most one candidate per half-edge is current, 2E < 6 alive, so
                 // compacting at 16 alive frees at least 10 alive each time. Measured on the
@@ -169,10 +181,16 @@ class Collapser {
                 if (queue_.size() > 16 * static_cast<std::size_t>(alive_)) {
                     queue_.compact([this](const Candidate& c) { return current(c); });
                 }
-                if (queue_.empty()) break;
+                if (queue_.empty()) continue;  // the deferred come back above, or the pass ends
                 const Candidate c = queue_.pop();
-                if (!current(c) || !collapsible(c.from, c.to)) continue;
+                if (!current(c)) continue;
+                if (lock_[static_cast<std::size_t>(c.from)] == epoch_) {
+                    deferred_.push_back(c);
+                    continue;
+                }
+                if (!collapsible(c.from, c.to)) continue;
                 collapse(c.from, c.to, out);
+                ++epoch_collapses_;
                 progress = true;
                 if (!geometric_) ++out.forced_collapses;
             }
@@ -276,6 +294,11 @@ class Collapser {
     }
 
     void collapse(int from, int to, CollapseHierarchy& out) {
+        // No later collapse of this epoch removes a neighbour of `from`: undone in reverse, the
+        // epoch's splits then place their vertices independently (progressive_map.cpp).
+        for (const int w : neighbours(from, ++stamp_, scratch_a_)) {
+            lock_[static_cast<std::size_t>(w)] = epoch_;
+        }
         HalfEdgeCollapse c;
         c.removed = from;
         c.kept = to;
@@ -319,6 +342,13 @@ class Collapser {
     std::vector<std::vector<int>> vertex_faces_;
     std::vector<Quadric> quadric_;
     std::vector<unsigned> version_, mark_;
+    /// Epochs of kEpoch collapses: a vertex next to one removed in this epoch is locked (lock_ ==
+    /// epoch_), and candidates that would remove it wait in deferred_ for the next epoch.
+    static constexpr int kEpoch = 128;
+    std::vector<unsigned> lock_;
+    std::vector<Candidate> deferred_;
+    unsigned epoch_ = 0;
+    int epoch_collapses_ = 0;
     std::vector<char> face_alive_, vertex_alive_;
     std::vector<int> scratch_a_;
     CandidateQueue queue_;

@@ -8,6 +8,13 @@
 // of genus zero; Steinitz (every triangulated sphere other than the tetrahedron has an edge that
 // satisfies it) for the guarantee that the collapses reach four vertices.
 //
+// The collapses come in epochs of 128: within an epoch none removes a vertex next to one an
+// earlier collapse of the epoch removed (a candidate that would waits for the next epoch). So the
+// epoch's splits, undone in reverse, have rings that hold none of each other's vertices, and the
+// coarse-to-fine map places them at once (progressive_map.h). Without epochs, consecutive
+// collapses were mostly neighbours (the kept vertex's edges are queued again with new costs):
+// runs of independent splits averaged under 3 on a subdivided hippocampus.
+//
 // A half-edge collapse (v -> u) removes v and the two faces on edge uv and puts u in v's place
 // in v's other faces; u does not move, so every intermediate mesh uses a subset of the original
 // vertices at their original positions. That is what a coarse-to-fine spherical map needs

@@ -11,10 +11,13 @@
 #include <cmath>
 #include <future>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <omp.h>
 #if defined(__GLIBC__)
 #include <malloc.h>  // malloc_trim
 #endif
@@ -159,6 +162,12 @@ class Refiner {
         prepare();
         incident_.assign(static_cast<std::size_t>(mesh_.num_vertices()), {});
         in_region_.assign(static_cast<std::size_t>(mesh_.num_vertices()), 0);
+        in_batch_.assign(static_cast<std::size_t>(mesh_.num_vertices()), 0);
+        const auto threads = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
+        thread_ids_.assign(threads, {});
+        for (std::size_t t = 0; t < threads; ++t) {
+            thread_fans_.push_back(std::make_unique<VertexFan>(points_, options_.shape_weight));
+        }
         const auto& F = splitter_.faces();
         for (Eigen::Index f = 0; f < F.rows(); ++f) {
             if (!splitter_.face_alive()[static_cast<std::size_t>(f)]) continue;
@@ -167,33 +176,13 @@ class Refiner {
             }
         }
         while (splitter_.remaining() > 0) {
-            const HalfEdgeCollapse& c = split();
-            // Where earlier splits have squeezed the fan below rounding, go back to the level
-            // before this split (certified), open the region round u by moving its vertices
-            // (1, 2, then 4 rings), then by optimising the level as a whole, and try again.
-            for (int rescue = 0; !put_back(c); ++rescue) {
-                if (rescue == 5) {
-                    throw NumericalError(
-                        "progressive_sphere_map: vertex " + std::to_string(c.removed) +
-                        " cannot be put back beside vertex " + std::to_string(c.kept) +
-                        " without folding a face, even after 5 rescues (its neighbourhood "
-                        "moved 3 times, the level optimised twice; rounding)");
-                }
-                unsplit(c);
-                if (rescue < 3 && options_.relax_sweeps > 0) {
-                    relax_region(c.kept, 1 << rescue);
-                } else {
-                    out.level_iterations += optimise_level(out);
-                }
-                ++out.rescues;
-                split();
-            }
-            // A fan left with a face far below its share of the sphere is opened by moving its
-            // ring too: a squeeze left in place compounds with the splits that follow inside it.
-            if (options_.relax_sweeps > 0 &&
-                fan_.worst_ratio(point(c.removed)) < options_.relax_ratio) {
-                relax_region(c.removed, 1);
-                ++out.relaxed_splits;
+            // Splits whose placements are independent are placed together (place_batch); the
+            // first that needs more than its placement, and any split taken alone, is settled
+            // here.
+            if (!options_.parallel_splits ||
+                !place_batch(out, next < levels.size() ? levels[next] : -1)) {
+                const HalfEdgeCollapse& c = split();
+                settle(c, place(c, level_area_after(c, level_area_), fan_, fan_ids_), out);
             }
             if (next < levels.size() && splitter_.alive_vertices() == levels[next]) {
                 PreparedLevel level = prepared.get();
@@ -344,59 +333,91 @@ class Refiner {
         return r.iterations;
     }
 
-    /// Puts the vertex of a split on the sphere so that all its faces stay positive; false
-    /// (and nothing changed) if rounding leaves no such point.
-    bool put_back(const HalfEdgeCollapse& c) {
-        const int v = c.removed, u = c.kept;
-        std::vector<int>& ids = fan_ids_;
+    /// Where a split's vertex goes, found in the current state and not yet written.
+    struct Placement {
+        Eigen::Vector3d point = Eigen::Vector3d::Zero();
+        double level_area = 0.0;  ///< the level's object area with the split made
+        bool placed = false;      ///< false: rounding left no point that keeps every face positive
+        bool squeezed = false;    ///< a face of the placed fan is below relax_ratio
+    };
+
+    /// The object's faces of the split's vertex v: the changed ones first, then the two on uv.
+    void fan_faces(const HalfEdgeCollapse& c, std::vector<int>& ids) const {
         ids.clear();
         for (int i = 0; i < c.corner_count; ++i) {
             ids.push_back(hierarchy_.changed_corners[static_cast<std::size_t>(c.first_corner + i)] /
                           3);
         }
-        const std::size_t changed = ids.size();
         ids.push_back(c.removed_faces[0]);
         ids.push_back(c.removed_faces[1]);
+    }
 
-        // The fan's area before the split: the changed faces with u in v's place (the two new
-        // faces had none). Moving v inside the fan cannot change it.
-        double fan_area = 0.0, area_before = 0.0, area_after = 0.0;
-        std::vector<FanFace>& fan = fan_.faces();
-        fan.clear();
+    /// The level's object area after split c (made), from `level_area` before it: v's faces in,
+    /// the changed faces with u in v's place out (the two new faces had none). It depends on the
+    /// collapses alone.
+    [[nodiscard]] double level_area_after(const HalfEdgeCollapse& c, double level_area) const {
+        std::vector<int> ids;
+        fan_faces(c, ids);
+        const auto changed = static_cast<std::size_t>(c.corner_count);
+        double area_before = 0.0, area_after = 0.0;
+        const auto& F = splitter_.faces();
+        for (std::size_t i = 0; i < ids.size(); ++i) {
+            const int f = ids[i];
+            int k = 0;
+            while (F(f, k) != c.removed) ++k;
+            const int b = F(f, (k + 1) % 3), cc = F(f, (k + 2) % 3);
+            area_after += triangle_area(object(c.removed), object(b), object(cc));
+            if (i < changed) area_before += triangle_area(object(c.kept), object(b), object(cc));
+        }
+        return level_area + area_after - area_before;
+    }
+
+    /// Where the vertex of split c (made) goes so that all its faces stay positive, with the
+    /// level's area `level_area` after it. Reads the points of v's ring and writes nothing but
+    /// `fan` and `ids`, so splits whose rings hold no vertex of each other's can be placed at
+    /// once.
+    Placement place(const HalfEdgeCollapse& c, double level_area, VertexFan& fan,
+                    std::vector<int>& ids) const {
+        const int v = c.removed, u = c.kept;
+        fan_faces(c, ids);
+        const auto changed = static_cast<std::size_t>(c.corner_count);
+        // The fan's spherical area before the split: the changed faces with u in v's place.
+        // Moving v inside the fan cannot change it.
+        double fan_area = 0.0;
+        std::vector<FanFace>& faces = fan.faces();
+        faces.clear();
         for (std::size_t i = 0; i < ids.size(); ++i) {
             const FanFace ff = fan_face(ids[i], v);
-            area_after += ff.area;
-            if (i < changed) {
-                area_before += triangle_area(object(u), object(ff.b), object(ff.c));
+            if (i < changed)
                 fan_area += spherical_triangle_area(point(u), point(ff.b), point(ff.c));
-            }
-            fan.push_back(ff);
+            faces.push_back(ff);
         }
-        const double level_area = level_area_ + area_after - area_before;
-        scale_fan(level_area, fan_area);
+        scale_fan(fan, level_area, fan_area);
+        Placement out;
+        out.level_area = level_area;
 
         // A valid start: the fan's centroid if it is one (or the kernel's centre, below), else a
         // point near u inside the wedge of the two new faces, moved closer to u until every face
         // is positive.
         Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-        for (const FanFace& ff : fan) centroid += point(ff.b) + point(ff.c);
+        for (const FanFace& ff : faces) centroid += point(ff.b) + point(ff.c);
         Eigen::Vector3d p = centroid.normalized();
         double e = std::numeric_limits<double>::infinity();
-        if (fan_.positive(p)) e = fan_.value(p, nullptr, fan_area);
+        if (fan.positive(p)) e = fan.value(p, nullptr, fan_area);
         // On the coarse levels the centroid can fall on u itself (a ring round the sphere),
         // which leaves a face of no area: the kernel's centre is then the better start.
-        if (!std::isfinite(e) || fan_.worst_ratio(p) < options_.relax_ratio) {
-            better_start(p, e, fan_area);
+        if (!std::isfinite(e) || fan.worst_ratio(p) < options_.relax_ratio) {
+            better_start(fan, p, e, fan_area);
         }
         if (!std::isfinite(e)) {
             const Eigen::Vector3d pu = point(u);
             Eigen::Vector3d d = Eigen::Vector3d::Zero();
             double reach = std::numeric_limits<double>::infinity();
-            for (std::size_t i = changed; i < fan.size(); ++i) {
-                const Eigen::Vector3d n = point(fan[i].b).cross(point(fan[i].c));
+            for (std::size_t i = changed; i < faces.size(); ++i) {
+                const Eigen::Vector3d n = point(faces[i].b).cross(point(faces[i].c));
                 d += n.normalized();
             }
-            for (const FanFace& ff : fan) {
+            for (const FanFace& ff : faces) {
                 for (const int w : {ff.b, ff.c}) {
                     if (w != u) reach = std::min(reach, (point(w) - pu).norm());
                 }
@@ -408,14 +429,104 @@ class Refiner {
             for (int halving = 0; halving < 200 && !std::isfinite(e); ++halving, t *= 0.5) {
                 p = (pu + t * d).normalized();
                 if (p == pu) break;
-                if (fan_.positive(p)) e = fan_.value(p, nullptr, fan_area);
+                if (fan.positive(p)) e = fan.value(p, nullptr, fan_area);
             }
-            if (!std::isfinite(e)) {
-                return false;
-            }
+            if (!std::isfinite(e)) return out;
         }
-        points_.row(v) = fan_.descend(p, fan_area, options_.placement_steps).transpose();
-        level_area_ = level_area;
+        out.point = fan.descend(p, fan_area, options_.placement_steps);
+        out.placed = true;
+        // A fan left with a face far below its share of the sphere is opened by moving its
+        // ring too (settle): a squeeze left in place compounds with the splits that follow
+        // inside it.
+        out.squeezed =
+            options_.relax_sweeps > 0 && fan.worst_ratio(out.point) < options_.relax_ratio;
+        return out;
+    }
+
+    /// Finishes split c (made), placed at `p` in the current state: rescues if it could not be
+    /// placed, then its point, then its ring's moves if it is squeezed.
+    void settle(const HalfEdgeCollapse& c, Placement p, ProgressiveMap& out) {
+        // Where earlier splits have squeezed the fan below rounding, go back to the level before
+        // this split (certified), open the region round u by moving its vertices (1, 2, then 4
+        // rings), then by optimising the level as a whole, and try again.
+        for (int rescue = 0; !p.placed; ++rescue) {
+            if (rescue == 5) {
+                throw NumericalError(
+                    "progressive_sphere_map: vertex " + std::to_string(c.removed) +
+                    " cannot be put back beside vertex " + std::to_string(c.kept) +
+                    " without folding a face, even after 5 rescues (its neighbourhood "
+                    "moved 3 times, the level optimised twice; rounding)");
+            }
+            unsplit(c);
+            if (rescue < 3 && options_.relax_sweeps > 0) {
+                relax_region(c.kept, 1 << rescue);
+            } else {
+                out.level_iterations += optimise_level(out);
+            }
+            ++out.rescues;
+            split();
+            p = place(c, level_area_after(c, level_area_), fan_, fan_ids_);
+        }
+        points_.row(c.removed) = p.point.transpose();
+        level_area_ = p.level_area;
+        if (p.squeezed) {
+            relax_region(c.removed, 1);
+            ++out.relaxed_splits;
+        }
+    }
+
+    /// Makes the next splits while no split's ring holds the vertex of an earlier one in the
+    /// batch (each placement then reads only points that the others do not write), up to
+    /// kBatch or the level size `stop`; places them at once, on OpenMP's threads; and writes
+    /// them in order. At the first that needs a rescue or a move of its ring, the later ones are
+    /// undone and it is settled alone, so the map is the one-at-a-time map, bit for bit, for any
+    /// thread count. Returns false, with nothing made, where fewer than two splits would go.
+    bool place_batch(ProgressiveMap& out, Eigen::Index stop) {
+        constexpr std::size_t kBatch = 256;
+        batch_.clear();
+        const auto& F = splitter_.faces();
+        double level_area = level_area_;
+        while (splitter_.remaining() > 0 && batch_.size() < kBatch &&
+               splitter_.alive_vertices() != stop) {
+            const HalfEdgeCollapse& c = hierarchy_.collapses[splitter_.remaining() - 1];
+            // v's faces before the split: the changed ones (u in v's slot) and the two on uv.
+            fan_faces(c, fan_ids_);
+            bool independent = true;
+            for (const int f : fan_ids_) {
+                for (int k = 0; k < 3 && independent; ++k) {
+                    independent = in_batch_[static_cast<std::size_t>(F(f, k))] == 0;
+                }
+            }
+            if (!independent) break;
+            (void)split();
+            level_area = level_area_after(c, level_area);
+            batch_.push_back({&c, level_area});
+            in_batch_[static_cast<std::size_t>(c.removed)] = 1;
+        }
+        for (const Batched& b : batch_) in_batch_[static_cast<std::size_t>(b.split->removed)] = 0;
+        if (batch_.size() < 2) {
+            if (!batch_.empty()) unsplit(*batch_.back().split);
+            return false;
+        }
+        const auto n = static_cast<std::ptrdiff_t>(batch_.size());
+        placements_.resize(batch_.size());
+#pragma omp parallel for schedule(dynamic, 4)
+        for (std::ptrdiff_t i = 0; i < n; ++i) {
+            const auto t = static_cast<std::size_t>(omp_get_thread_num());
+            const Batched& b = batch_[static_cast<std::size_t>(i)];
+            placements_[static_cast<std::size_t>(i)] =
+                place(*b.split, b.level_area, *thread_fans_[t], thread_ids_[t]);
+        }
+        for (std::size_t i = 0; i < batch_.size(); ++i) {
+            const Placement& p = placements_[i];
+            if (!p.placed || p.squeezed) {
+                for (std::size_t j = batch_.size(); j-- > i + 1;) unsplit(*batch_[j].split);
+                settle(*batch_[i].split, p, out);
+                return true;
+            }
+            points_.row(batch_[i].split->removed) = p.point.transpose();
+            level_area_ = p.level_area;
+        }
         return true;
     }
 
@@ -444,9 +555,9 @@ class Refiner {
     /// The fan's object areas scaled to a level of total area `level_area` on 4 pi. A face of
     /// zero object area (possible on the coarse levels only through rounding) would make
     /// log(a / A) infinite; it gets a floor that leaves the others in charge.
-    void scale_fan(double level_area, double fan_area) {
+    static void scale_fan(VertexFan& fan, double level_area, double fan_area) {
         const double scale = 4.0 * std::numbers::pi / level_area;
-        for (FanFace& ff : fan_.faces()) ff.area = std::max(ff.area * scale, 1e-12 * fan_area);
+        for (FanFace& ff : fan.faces()) ff.area = std::max(ff.area * scale, 1e-12 * fan_area);
     }
 
     /// Moves each vertex within `rings` rings of v (v too) down its own fan's energy, in
@@ -480,23 +591,28 @@ class Refiner {
     void relax(int w) {
         std::vector<FanFace>& fan = fan_.faces();
         fan.clear();
-        for (const int f : incident_[static_cast<std::size_t>(w)]) fan.push_back(fan_face(f, w));
+        // In face order: a list's order depends on the splits made and undone before (a batch's,
+        // a rescue's), and the energy's sums on the fan's order.
+        fan_ids_ = incident_[static_cast<std::size_t>(w)];
+        std::sort(fan_ids_.begin(), fan_ids_.end());
+        for (const int f : fan_ids_) fan.push_back(fan_face(f, w));
         Eigen::Vector3d p = point(w);
         const double fan_area = fan_.spherical_area(p);
-        scale_fan(level_area_, fan_area);
+        scale_fan(fan_, level_area_, fan_area);
         double e = fan_.value(p, nullptr, fan_area);
         const double worst = fan_.worst_ratio(p);
-        if (worst < options_.relax_ratio) better_start(p, e, fan_area, worst);
+        if (worst < options_.relax_ratio) better_start(fan_, p, e, fan_area, worst);
         points_.row(w) = fan_.descend(p, fan_area, options_.placement_steps, true).transpose();
     }
 
     /// Moves p (energy e, +infinity if not valid) to the centre of the fan's kernel if that
     /// is valid and lower, and its smallest area ratio is at least `worst`.
-    void better_start(Eigen::Vector3d& p, double& e, double fan_area, double worst = 0.0) const {
-        const Eigen::Vector3d q = fan_.kernel_centre();
-        if (q.isZero() || !fan_.positive(q)) return;
-        const double eq = fan_.value(q, nullptr, fan_area);
-        if (eq < e && fan_.worst_ratio(q) >= worst) {
+    static void better_start(const VertexFan& fan, Eigen::Vector3d& p, double& e, double fan_area,
+                             double worst = 0.0) {
+        const Eigen::Vector3d q = fan.kernel_centre();
+        if (q.isZero() || !fan.positive(q)) return;
+        const double eq = fan.value(q, nullptr, fan_area);
+        if (eq < e && fan.worst_ratio(q) >= worst) {
             p = q;
             e = eq;
         }
@@ -511,6 +627,17 @@ class Refiner {
     double level_area_ = 0.0;
     std::vector<int> fan_ids_, region_;
     std::vector<char> in_region_;
+    /// place_batch's splits, made, each with the level's area after it; their placements; the
+    /// vertices they put back; and a fan per OpenMP thread.
+    struct Batched {
+        const HalfEdgeCollapse* split;
+        double level_area;
+    };
+    std::vector<Batched> batch_;
+    std::vector<Placement> placements_;
+    std::vector<char> in_batch_;
+    std::vector<std::unique_ptr<VertexFan>> thread_fans_;
+    std::vector<std::vector<int>> thread_ids_;
     std::vector<std::vector<int>> incident_;  ///< alive faces of each alive vertex
     LevelFactory factory_;  ///< used by one thread at a time (run's futures, in turn)
 };

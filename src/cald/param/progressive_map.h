@@ -26,6 +26,11 @@
 //    Where earlier splits have squeezed the fan so far that rounding leaves no valid point, the
 //    split is undone, the vertices within 1, 2, then 4 rings of u moved, then the level
 //    optimised as a whole (twice), and the split tried again after each.
+//    Consecutive splits whose rings hold none of each other's vertices (the hierarchy's epochs
+//    make runs of them, collapse_hierarchy.h) are placed at once, on OpenMP's threads, and
+//    written in order; the first that needs its ring moved or a rescue ends the batch, the later
+//    ones are undone, and it is settled alone. Each placement reads only its ring, which no other
+//    in the batch writes, so the map is the one-at-a-time map, bit for bit.
 // 4. Whenever the mesh has grown by `level_growth`, the whole level is optimised by the authalic
 //    descent (authalic.h), which keeps the certificate at every step; the level within one
 //    growth step of the full mesh is left to the caller's descent of the full mesh.
@@ -61,6 +66,11 @@ struct ProgressiveMapOptions {
     /// run. false: on the calling thread, when the level comes (the map is the same, bit for
     /// bit).
     bool prepare_levels_ahead = true;
+    /// Consecutive splits whose rings hold none of each other's vertices are placed at once on
+    /// OpenMP's threads, and written in order; the first that needs a rescue or a move of its
+    /// ring ends the batch and is settled alone. false: one at a time (the map is the same,
+    /// bit for bit).
+    bool parallel_splits = true;
 };
 
 struct ProgressiveMap {
