@@ -356,13 +356,15 @@ class Refiner {
     /// the changed faces with u in v's place out (the two new faces had none). It depends on the
     /// collapses alone.
     [[nodiscard]] double level_area_after(const HalfEdgeCollapse& c, double level_area) const {
-        std::vector<int> ids;
-        fan_faces(c, ids);
         const auto changed = static_cast<std::size_t>(c.corner_count);
         double area_before = 0.0, area_after = 0.0;
         const auto& F = splitter_.faces();
-        for (std::size_t i = 0; i < ids.size(); ++i) {
-            const int f = ids[i];
+        for (std::size_t i = 0; i < changed + 2; ++i) {
+            // fan_faces' order, without its list
+            const int f =
+                i < changed
+                    ? hierarchy_.changed_corners[static_cast<std::size_t>(c.first_corner) + i] / 3
+                    : c.removed_faces[i - changed];
             int k = 0;
             while (F(f, k) != c.removed) ++k;
             const int b = F(f, (k + 1) % 3), cc = F(f, (k + 2) % 3);
