@@ -133,7 +133,7 @@ TEST(CollapseHierarchyTest, IsDeterministic) {
 TEST(CollapseHierarchyTest, ConsecutiveSplitsRarelyTouchEachOthersVertices) {
     // Undone in order, a split may be placed together with the splits before it while its ring
     // holds none of their vertices (progressive_map.cpp). The collapses come in epochs in which
-    // none removes a neighbour of an earlier one, so runs of such splits are long: 80 splits on
+    // none removes a neighbour of an earlier one, so runs of such splits are long: 53 splits on
     // average here, against 21 with the collapses in plain cost order (and under 3 on a
     // subdivided hippocampus).
     const GenusZeroMesh mesh(ellipsoid({1.0, 2.0, 0.7}, 4));
@@ -162,7 +162,7 @@ TEST(CollapseHierarchyTest, ConsecutiveSplitsRarelyTouchEachOthersVertices) {
         run.push_back(c.removed);
         in_run[static_cast<std::size_t>(c.removed)] = 1;
     }
-    EXPECT_GE(static_cast<double>(splits) / static_cast<double>(runs), 60.0)
+    EXPECT_GE(static_cast<double>(splits) / static_cast<double>(runs), 40.0)
         << splits << " splits in " << runs << " runs";
 }
 

@@ -344,7 +344,7 @@ class Collapser {
     std::vector<unsigned> version_, mark_;
     /// Epochs of kEpoch collapses: a vertex next to one removed in this epoch is locked (lock_ ==
     /// epoch_), and candidates that would remove it wait in deferred_ for the next epoch.
-    static constexpr int kEpoch = 128;
+    static constexpr int kEpoch = 64;
     std::vector<unsigned> lock_;
     std::vector<Candidate> deferred_;
     unsigned epoch_ = 0;

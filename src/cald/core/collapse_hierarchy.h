@@ -8,7 +8,7 @@
 // of genus zero; Steinitz (every triangulated sphere other than the tetrahedron has an edge that
 // satisfies it) for the guarantee that the collapses reach four vertices.
 //
-// The collapses come in epochs of 128: within an epoch none removes a vertex next to one an
+// The collapses come in epochs of 64: within an epoch none removes a vertex next to one an
 // earlier collapse of the epoch removed (a candidate that would waits for the next epoch). So the
 // epoch's splits, undone in reverse, have rings that hold none of each other's vertices, and the
 // coarse-to-fine map places them at once (progressive_map.h). Without epochs, consecutive

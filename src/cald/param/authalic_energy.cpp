@@ -3,6 +3,8 @@
 
 #include "cald/param/authalic_energy.h"
 
+#include <omp.h>
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -32,10 +34,14 @@ double AuthalicEnergy::area_value(const Vertices& points) const {
 }
 
 double AuthalicEnergy::value_and_gradient(const Vertices& points, Vertices& gradient) const {
-    gradient.setZero(points.rows(), 3);
+    const Eigen::Index n = points.rows();
+    gradient.resize(n, 3);
+#pragma omp parallel for schedule(static)
+    for (Eigen::Index i = 0; i < n; ++i) gradient.row(i).setZero();
     const double e = evaluate<true>(points, &gradient, shape_weight_);
     if (!std::isfinite(e)) return e;
-    for (Eigen::Index i = 0; i < points.rows(); ++i) {
+#pragma omp parallel for schedule(static)
+    for (Eigen::Index i = 0; i < n; ++i) {
         const Eigen::RowVector3d x = points.row(i);
         gradient.row(i) -= gradient.row(i).dot(x) * x;
     }
@@ -60,39 +66,54 @@ double AuthalicEnergy::evaluate(const Vertices& points, Vertices* gradient,
     for (Eigen::Index begin = 0; begin < nf; begin += chunk) {
         const Eigen::Index end = std::min(nf, begin + chunk);
         int folded = 0;
-#pragma omp parallel for schedule(static) reduction(+ : folded)
-        for (Eigen::Index f = begin; f < end; ++f) {
-            const Eigen::Index i = f - begin;
-            const Eigen::Vector3d a = points.row(faces_(f, 0)).transpose();
-            const Eigen::Vector3d b = points.row(faces_(f, 1)).transpose();
-            const Eigen::Vector3d c = points.row(faces_(f, 2)).transpose();
-            const double cot[3] = {cot_(f, 0), cot_(f, 1), cot_(f, 2)};
-            Eigen::Vector3d g[3];
-            const double e = param_detail::face_energy<WithGradient>(a, b, c, area_(f), cot,
-                                                                     shape_weight, omega(i), g);
-            if (!std::isfinite(e)) {
-                ++folded;
-                energy(i) = 0.0;
-                continue;
+#pragma omp parallel
+        {
+#pragma omp for schedule(static) reduction(+ : folded)
+            for (Eigen::Index f = begin; f < end; ++f) {
+                const Eigen::Index i = f - begin;
+                const Eigen::Vector3d a = points.row(faces_(f, 0)).transpose();
+                const Eigen::Vector3d b = points.row(faces_(f, 1)).transpose();
+                const Eigen::Vector3d c = points.row(faces_(f, 2)).transpose();
+                const double cot[3] = {cot_(f, 0), cot_(f, 1), cot_(f, 2)};
+                Eigen::Vector3d g[3];
+                const double e = param_detail::face_energy<WithGradient>(a, b, c, area_(f), cot,
+                                                                         shape_weight, omega(i), g);
+                if (!std::isfinite(e)) {
+                    ++folded;
+                    energy(i) = 0.0;
+                    continue;
+                }
+                energy(i) = e;
+                if constexpr (WithGradient) {
+                    corner.block<1, 3>(i, 0) = g[0].transpose();
+                    corner.block<1, 3>(i, 3) = g[1].transpose();
+                    corner.block<1, 3>(i, 6) = g[2].transpose();
+                }
             }
-            energy(i) = e;
+            // The gather to the vertices: each thread takes a range of vertices and adds their
+            // corners in face order, as one thread would, so the sums are the same bits for any
+            // thread count.
             if constexpr (WithGradient) {
-                corner.block<1, 3>(i, 0) = g[0].transpose();
-                corner.block<1, 3>(i, 3) = g[1].transpose();
-                corner.block<1, 3>(i, 6) = g[2].transpose();
+                if (folded == 0) {
+                    const auto threads = static_cast<Eigen::Index>(omp_get_num_threads());
+                    const auto t = static_cast<Eigen::Index>(omp_get_thread_num());
+                    const Eigen::Index first = vertices_ * t / threads;
+                    const Eigen::Index last = vertices_ * (t + 1) / threads;
+                    for (Eigen::Index f = begin; f < end; ++f) {
+                        for (int k = 0; k < 3; ++k) {
+                            const int v = faces_(f, k);
+                            if (v >= first && v < last) {
+                                gradient->row(v) += corner.block<1, 3>(f - begin, 3 * k);
+                            }
+                        }
+                    }
+                }
             }
         }
         if (folded > 0) return infinity;
         for (Eigen::Index f = begin; f < end; ++f) {
             total_energy += energy(f - begin);
             total_area += omega(f - begin);
-        }
-        if constexpr (WithGradient) {
-            for (Eigen::Index f = begin; f < end; ++f) {
-                for (int k = 0; k < 3; ++k) {
-                    gradient->row(faces_(f, k)) += corner.block<1, 3>(f - begin, 3 * k);
-                }
-            }
         }
     }
     // Every face positive and the area 4 pi: a covering of degree one (bijectivity.h).
