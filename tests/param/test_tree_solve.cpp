@@ -8,13 +8,13 @@
 #include <vector>
 
 #include "cald/core/errors.h"
-#include "cald/core/geometry.h"
-#include "cald/core/shapes.h"
+#include "support/metric_matrix.h"
 
 namespace cald {
 namespace {
 
 using param_detail::TreeSolve;
+using test::laplacian_plus_mass;
 
 /// Eigen's CHOLMOD wrapper, opened for its factor; supernodal, with the ordering asked for.
 struct Factor : Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> {
@@ -26,26 +26,6 @@ struct Factor : Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> {
     }
     [[nodiscard]] const cholmod_factor& factor() const { return *m_cholmodFactor; }
 };
-
-/// The positive cotangent Laplacian of an icosphere plus a little mass (the metric's kind).
-Eigen::SparseMatrix<double> laplacian_plus_mass(int subdivisions) {
-    const TriMesh m = icosphere(subdivisions);
-    const Eigen::Matrix<double, Eigen::Dynamic, 3> cot = corner_cotangents(m);
-    std::vector<Eigen::Triplet<double>> t;
-    for (Eigen::Index f = 0; f < m.num_faces(); ++f) {
-        for (int k = 0; k < 3; ++k) {
-            const double w = std::max(0.5 * cot(f, k), 0.05);
-            const int a = m.F(f, (k + 1) % 3), b = m.F(f, (k + 2) % 3);
-            t.emplace_back(a, a, w + 1e-3);
-            t.emplace_back(b, b, w);
-            t.emplace_back(a, b, -w);
-            t.emplace_back(b, a, -w);
-        }
-    }
-    Eigen::SparseMatrix<double> A(m.num_vertices(), m.num_vertices());
-    A.setFromTriplets(t.begin(), t.end());
-    return A;
-}
 
 Eigen::MatrixXd right_hand_sides(Eigen::Index n, Eigen::Index columns) {
     Eigen::MatrixXd b(n, columns);
