@@ -205,6 +205,8 @@ TEST(CliTest, MapWithTheProgressiveStartSaysSoInTheReport) {
     const auto j = nlohmann::json::parse(slurp(dir / "r.json"));
     EXPECT_EQ(j.at("initial_map").at("chosen_name"), "progressive");
     EXPECT_GT(j.at("initial_map").at("levels").get<int>(), 0);
+    // Most of its 638 splits go in batches, placed on the threads together.
+    EXPECT_GT(j.at("initial_map").at("batched_splits").get<int>(), 319);
     // Its three stages take time, and no more than the start as a whole.
     const auto& stage = j.at("initial_map").at("seconds");
     double stages = 0.0;

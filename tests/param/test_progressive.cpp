@@ -3,6 +3,8 @@
 #include <limits>
 #include <numbers>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "cald/core/errors.h"
 #include "cald/core/genus_zero_mesh.h"
@@ -84,19 +86,42 @@ TEST(ProgressiveMapTest, LevelsPreparedAheadGiveTheSameMapAsLevelsMadeInTurn) {
 
 TEST(ProgressiveMapTest, SplitsPlacedTogetherGiveTheSameMapAsSplitsOneAtATime) {
     // The hedgehog's spikes squeeze fans, so batches also end at splits whose rings are moved.
+    int relaxed = 0;
     for (const TriMesh& m : {ellipsoid({2.0, 1.0, 0.5}, 4), test::hedgehog()}) {
         const GenusZeroMesh mesh(m);
         ProgressiveMapOptions together, alone;
         alone.parallel_splits = false;
         const ProgressiveMap a = progressive_sphere_map(mesh, together);
         const ProgressiveMap b = progressive_sphere_map(mesh, alone);
+        EXPECT_GT(a.batched_splits, mesh.mesh().num_vertices() / 2);
+        EXPECT_EQ(b.batched_splits, 0);
         EXPECT_EQ(a.relaxed_splits, b.relaxed_splits);
         EXPECT_EQ(a.rescues, b.rescues);
         EXPECT_EQ(a.level_iterations, b.level_iterations);
         EXPECT_EQ(a.points, b.points);
+        relaxed += a.relaxed_splits;
     }
+    EXPECT_GT(relaxed, 0);
+    // A split that cannot be placed ends its batch and goes to the rescues: with nothing allowed
+    // to move (ASplitThatNothingMayOpen... below) both paths stop at the same vertex.
     const GenusZeroMesh hedgehog(test::hedgehog());
-    EXPECT_GT(progressive_sphere_map(hedgehog).relaxed_splits, 0);
+    ProgressiveMapOptions o;
+    o.level_iterations = 0;
+    o.relax_sweeps = 0;
+    o.relax_ratio = 0.0;
+    o.placement_steps = 0;
+    std::vector<std::string> errors;
+    for (const bool together : {true, false}) {
+        o.parallel_splits = together;
+        try {
+            (void)progressive_sphere_map(hedgehog, o);
+            ADD_FAILURE() << "expected NumericalError";
+        } catch (const NumericalError& e) {
+            errors.emplace_back(e.what());
+        }
+    }
+    ASSERT_EQ(errors.size(), 2u);
+    EXPECT_EQ(errors[0], errors[1]);
 }
 
 TEST(ProgressiveMapTest, OutOfRangeOptionsAreRefused) {

@@ -47,7 +47,7 @@ TEST(SparseCholesky, SolvesAsEigensOwnFactorisationDoes) {
 }
 
 TEST(SparseCholesky, SolvesATinySystem) {
-    // Below CHOLMOD's own switch to supernodal (a 3 x 3 system): still supernodal, for TreeSolve.
+    // A 3 x 3 system: one supernode, nothing for two threads to share.
     Eigen::SparseMatrix<double> A(3, 3);
     A.insert(0, 0) = 2.0;
     A.insert(1, 1) = 3.0;

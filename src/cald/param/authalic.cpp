@@ -109,6 +109,7 @@ AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& op
         result.start_level_iterations = start.level_iterations;
         result.start_rescues = start.rescues;
         result.start_relaxed_splits = start.relaxed_splits;
+        result.start_batched_splits = start.batched_splits;
         result.start_seconds_hierarchy = start.seconds_hierarchy;
         result.start_seconds_splits = start.seconds_refine - start.seconds_levels;
         result.start_seconds_levels = start.seconds_levels;

@@ -91,6 +91,7 @@ struct AuthalicResult {
     int start_level_iterations = 0;  ///< descent iterations spent on them
     int start_rescues = 0;           ///< rescue attempts for squeezed splits (progressive_map.h)
     int start_relaxed_splits = 0;    ///< splits whose ring the start moved too
+    int start_batched_splits = 0;    ///< splits the start placed together with others
     /// The progressive start's seconds: its collapse hierarchy, its vertex splits (with the
     /// moves of rings and the rescues) and its level descents; together about seconds_start.
     double start_seconds_hierarchy = 0.0, start_seconds_splits = 0.0, start_seconds_levels = 0.0;

@@ -54,9 +54,11 @@ double AuthalicEnergy::evaluate(const Vertices& points, Vertices* gradient,
     constexpr double infinity = std::numeric_limits<double>::infinity();
     const Eigen::Index nf = faces_.rows();
     // The faces go in chunks: each chunk's terms go to their own slots, in parallel; then the
-    // chunk's sums and its gather to the vertices run in face order, so the result is the same
-    // for any thread count, and the slots take a chunk's memory rather than the mesh's (at 2M
-    // faces the gradient's slots for all faces were 144 MB).
+    // chunk's sums run in face order, and its gather to the vertices in face order for each
+    // vertex (the threads take ranges of vertices), so the result is the same for any thread
+    // count, and the slots take a chunk's memory rather than the mesh's (at 2M faces the
+    // gradient's slots for all faces were 144 MB). Each thread scans the chunk's faces for its
+    // vertices: twice the index reads on two threads.
     constexpr Eigen::Index chunk = 1 << 15;
     const Eigen::Index slots = std::min(nf, chunk);
     Eigen::VectorXd energy(slots), omega(slots);

@@ -163,11 +163,6 @@ class Refiner {
         incident_.assign(static_cast<std::size_t>(mesh_.num_vertices()), {});
         in_region_.assign(static_cast<std::size_t>(mesh_.num_vertices()), 0);
         in_batch_.assign(static_cast<std::size_t>(mesh_.num_vertices()), 0);
-        const auto threads = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
-        thread_ids_.assign(threads, {});
-        for (std::size_t t = 0; t < threads; ++t) {
-            thread_fans_.push_back(std::make_unique<VertexFan>(points_, options_.shape_weight));
-        }
         const auto& F = splitter_.faces();
         for (Eigen::Index f = 0; f < F.rows(); ++f) {
             if (!splitter_.face_alive()[static_cast<std::size_t>(f)]) continue;
@@ -512,6 +507,11 @@ class Refiner {
         }
         const auto n = static_cast<std::ptrdiff_t>(batch_.size());
         placements_.resize(batch_.size());
+        // A fan per thread, for as many as OpenMP may start now (the count can change).
+        for (auto t = static_cast<int>(thread_fans_.size()); t < omp_get_max_threads(); ++t) {
+            thread_fans_.push_back(std::make_unique<VertexFan>(points_, options_.shape_weight));
+            thread_ids_.emplace_back();
+        }
 #pragma omp parallel for schedule(dynamic, 4)
         for (std::ptrdiff_t i = 0; i < n; ++i) {
             const auto t = static_cast<std::size_t>(omp_get_thread_num());
@@ -528,6 +528,7 @@ class Refiner {
             }
             points_.row(batch_[i].split->removed) = p.point.transpose();
             level_area_ = p.level_area;
+            ++out.batched_splits;
         }
         return true;
     }

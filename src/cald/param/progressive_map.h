@@ -85,6 +85,7 @@ struct ProgressiveMap {
     int rescues = 0;
     int level_iterations = 0;  ///< descent iterations summed over those levels
     int relaxed_splits = 0;    ///< splits whose ring was moved too (relax_ratio)
+    int batched_splits = 0;    ///< splits placed together with others (parallel_splits)
     double seconds_hierarchy = 0.0, seconds_refine = 0.0;
     double seconds_levels = 0.0;  ///< the part of seconds_refine spent optimising levels
 };

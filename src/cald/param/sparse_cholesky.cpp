@@ -87,7 +87,8 @@ SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& matrix, Orderi
     : factor_(std::make_unique<Factor>()) {
     cholmod_common& c = factor_->llt.cholmod();
     c.print = 0;  // the library never prints: a failure is ok() == false, for the caller to report
-    c.supernodal = CHOLMOD_SUPERNODAL;  // what TreeSolve reads, whatever the matrix's size
+    // Eigen's supernodal wrapper keeps the factor supernodal (supernodal = CHOLMOD_SUPERNODAL,
+    // final_asis), which is what TreeSolve reads.
     if (ordering == Ordering::nested_dissection) {
         c.nmethods = 1;
         c.method[0].ordering = CHOLMOD_NESDIS;
@@ -99,6 +100,7 @@ SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& matrix, Orderi
     if (c.status < CHOLMOD_OK) return;
     factor_->llt.factorize(matrix);
     ok_ = c.status >= CHOLMOD_OK && factor_->llt.info() == Eigen::Success;
+    ok_ = ok_ && factor_->llt.factor()->is_super;
     if (ok_) factor_->tree.emplace(*factor_->llt.factor());
 }
 

@@ -14,8 +14,8 @@
 //   CHOLMOD's supernodal solve makes small BLAS calls on one thread. Against it, on the metric
 //   of the subdivided hippocampus: 20.6 -> 8.7 ms at 64k vertices (nested dissection), 84.6 ->
 //   43.9 ms at 256k. Until session 10 the metric's factor was converted to a simplicial one
-//   below 200k vertices for faster solves (16 ms at 64k, AMD); the tree solve beats that too,
-//   without the conversion, which held both forms in memory at once.
+//   below 200k vertices for faster solves (16 ms at 64k, AMD); the tree solve takes 9.5 ms
+//   there, without the conversion, which held both forms in memory at once.
 // - OpenBLAS runs on one thread while CHOLMOD runs. A threaded OpenBLAS splits its blocks by
 //   its thread count, and the factor then differs in the last bits between 1 and 2 threads
 //   (measured: 6.3109220630324678 against ...732 in one solution entry); cald promises the same

@@ -167,7 +167,9 @@ TreeSolve::TreeSolve(const cholmod_factor& factor) : factor_(&factor) {
     std::vector<int> top, best_top, best_subtrees;
     std::vector<int> group, best_group;
     double top_work = 0.0, best = 0.85 * total;
-    while (!subtrees.empty() && top_work < total / 3.0) {
+    // (At most 64 steps: each sorts the subtrees, and a tall tree of small supernodes could
+    // otherwise make this quadratic.)
+    for (int step = 0; step < 64 && !subtrees.empty() && top_work < total / 3.0; ++step) {
         std::sort(subtrees.begin(), subtrees.end(), heavier);
         double load[2] = {0.0, 0.0};
         group.assign(subtrees.size(), 0);
@@ -197,14 +199,33 @@ TreeSolve::TreeSolve(const cholmod_factor& factor) : factor_(&factor) {
     for (Ranges& g : groups_) std::sort(g.begin(), g.end());
     top = std::move(best_top);
     std::sort(top.begin(), top.end());
-    top_ = std::move(top);
-    top_index_.assign(n, -1);
-    for (const int sn : top_) {
+    std::vector<int> top_index(n, -1), top_columns;
+    for (const int sn : top) {
         for (int k = L.super[sn]; k < L.super[sn + 1]; ++k) {
-            top_index_[static_cast<std::size_t>(k)] = static_cast<int>(top_columns_.size());
-            top_columns_.push_back(k);
+            top_index[static_cast<std::size_t>(k)] = static_cast<int>(top_columns.size());
+            top_columns.push_back(k);
         }
     }
+    // What the groups' independence rests on, checked once: every row below a group's supernode
+    // lies in its own subtree's columns or in the top. Otherwise one thread solves it all.
+    for (const Ranges& g : groups_) {
+        for (const auto& [a, b] : g) {
+            const int lo = L.super[a], hi = L.super[b];
+            for (int sn = a; sn < b; ++sn) {
+                const int cols = L.super[sn + 1] - L.super[sn];
+                for (int p = L.pi[sn] + cols; p < L.pi[sn + 1]; ++p) {
+                    const int r = L.s[p];
+                    if ((r < lo || r >= hi) && top_index[static_cast<std::size_t>(r)] < 0) {
+                        groups_.clear();
+                        return;
+                    }
+                }
+            }
+        }
+    }
+    top_ = std::move(top);
+    top_index_ = std::move(top_index);
+    top_columns_ = std::move(top_columns);
 }
 
 int TreeSolve::shared_supernodes() const {

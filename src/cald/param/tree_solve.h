@@ -8,10 +8,12 @@
 //
 // Why not CHOLMOD's own solve: with three right-hand sides (the descent's gradient, authalic.cpp)
 // it calls the BLAS once or twice per supernode on blocks a few columns wide, and serially.
-// Measured on the Sobolev metric of a subdivided hippocampus (one thread for CHOLMOD, its
-// nested-dissection ordering): 64k vertices 20.6 ms a solve, against 17.2 ms for this file's
-// loops on one thread and 8.7 ms on two; 256k vertices 84.6, 70.4 and 43.9 ms. The descent's
-// iteration at 64k was 60% solve.
+// Measured on the Sobolev metric of a subdivided hippocampus with nested dissection (one thread
+// for CHOLMOD): 64k vertices 20.6 ms a solve, against 17.2 ms for this file's loops on one
+// thread and 8.7 ms on two; 256k vertices 84.6, 70.4 and 43.9 ms. With the ordering the metric
+// gets at 64k (AMD, sobolev_metric.cpp): 16 ms for CHOLMOD's simplicial solve (what the metric
+// used before), 15.6 ms here on one thread, 9.5 ms on two. The descent's iteration at 64k was
+// 60% solve.
 //
 // How it splits: the heaviest subtree is opened into its children, its root joining the "top"
 // (solved by one thread), and so on while the top holds under a third of the work; the subtrees
