@@ -84,6 +84,17 @@ TEST(ProgressiveMapTest, LevelsPreparedAheadGiveTheSameMapAsLevelsMadeInTurn) {
     EXPECT_EQ(a.points, b.points);
 }
 
+/// Vertices go in at their ring's centroid (the kernel's centre only where the centroid folds
+/// a face), and neither they nor their rings nor the levels may move.
+ProgressiveMapOptions nothing_moves() {
+    ProgressiveMapOptions o;
+    o.level_iterations = 0;
+    o.relax_sweeps = 0;
+    o.relax_ratio = 0.0;
+    o.placement_steps = 0;
+    return o;
+}
+
 TEST(ProgressiveMapTest, SplitsPlacedTogetherGiveTheSameMapAsSplitsOneAtATime) {
     // The hedgehog's spikes squeeze fans, so batches also end at splits whose rings are moved.
     int relaxed = 0;
@@ -103,13 +114,9 @@ TEST(ProgressiveMapTest, SplitsPlacedTogetherGiveTheSameMapAsSplitsOneAtATime) {
     }
     EXPECT_GT(relaxed, 0);
     // A split that cannot be placed ends its batch and goes to the rescues: with nothing allowed
-    // to move (ASplitThatNothingMayOpen... below) both paths stop at the same vertex.
+    // to move both paths stop at the same vertex.
     const GenusZeroMesh hedgehog(test::hedgehog());
-    ProgressiveMapOptions o;
-    o.level_iterations = 0;
-    o.relax_sweeps = 0;
-    o.relax_ratio = 0.0;
-    o.placement_steps = 0;
+    ProgressiveMapOptions o = nothing_moves();
     std::vector<std::string> errors;
     for (const bool together : {true, false}) {
         o.parallel_splits = together;
@@ -183,15 +190,10 @@ TEST(ProgressiveMapTest, MovingTheRingsOfSqueezedSplitsOpensTheWorstFace) {
 }
 
 TEST(ProgressiveMapTest, ASplitThatNothingMayOpenIsAnErrorThatNamesTheVertex) {
-    // Vertices go in at their ring's centroid (the kernel's centre only where the centroid
-    // folds a face), and neither they nor their rings nor the levels may move: a spike's fan
-    // squeezes shut, the five rescues can do nothing, and the error says so.
+    // With nothing allowed to move (nothing_moves) a spike's fan squeezes shut, the five rescues
+    // can do nothing, and the error says so.
     const GenusZeroMesh mesh(test::hedgehog());
-    ProgressiveMapOptions o;
-    o.level_iterations = 0;
-    o.relax_sweeps = 0;
-    o.relax_ratio = 0.0;
-    o.placement_steps = 0;
+    ProgressiveMapOptions o = nothing_moves();
     try {
         (void)progressive_sphere_map(mesh, o);
         FAIL() << "expected NumericalError";

@@ -339,12 +339,14 @@ class Refiner {
     /// The object's faces of the split's vertex v: the changed ones first, then the two on uv.
     void fan_faces(const HalfEdgeCollapse& c, std::vector<int>& ids) const {
         ids.clear();
-        for (int i = 0; i < c.corner_count; ++i) {
-            ids.push_back(hierarchy_.changed_corners[static_cast<std::size_t>(c.first_corner + i)] /
-                          3);
-        }
-        ids.push_back(c.removed_faces[0]);
-        ids.push_back(c.removed_faces[1]);
+        for (int i = 0; i < c.corner_count + 2; ++i) ids.push_back(fan_face_id(c, i));
+    }
+
+    /// The i-th of fan_faces(c), without the list.
+    [[nodiscard]] int fan_face_id(const HalfEdgeCollapse& c, int i) const {
+        return i < c.corner_count
+                   ? hierarchy_.changed_corners[static_cast<std::size_t>(c.first_corner + i)] / 3
+                   : c.removed_faces[static_cast<std::size_t>(i - c.corner_count)];
     }
 
     /// The level's object area after split c (made), from `level_area` before it: v's faces in,
@@ -355,11 +357,7 @@ class Refiner {
         double area_before = 0.0, area_after = 0.0;
         const auto& F = splitter_.faces();
         for (std::size_t i = 0; i < changed + 2; ++i) {
-            // fan_faces' order, without its list
-            const int f =
-                i < changed
-                    ? hierarchy_.changed_corners[static_cast<std::size_t>(c.first_corner) + i] / 3
-                    : c.removed_faces[i - changed];
+            const int f = fan_face_id(c, static_cast<int>(i));
             int k = 0;
             while (F(f, k) != c.removed) ++k;
             const int b = F(f, (k + 1) % 3), cc = F(f, (k + 2) % 3);

@@ -99,8 +99,8 @@ SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& matrix, Orderi
     factor_->llt.analyzePattern(matrix);
     if (c.status < CHOLMOD_OK) return;
     factor_->llt.factorize(matrix);
-    ok_ = c.status >= CHOLMOD_OK && factor_->llt.info() == Eigen::Success;
-    ok_ = ok_ && factor_->llt.factor()->is_super;
+    ok_ = c.status >= CHOLMOD_OK && factor_->llt.info() == Eigen::Success &&
+          factor_->llt.factor()->is_super;
     if (ok_) factor_->tree.emplace(*factor_->llt.factor());
 }
 
