@@ -36,6 +36,7 @@ cald_test(test_sh
 cald_test(test_param
     param/test_authalic.cpp
     param/test_cald.cpp
+    param/test_gauss_newton_metric.cpp
     param/test_metrics.cpp
     param/test_progressive.cpp
     param/test_sparse_cholesky.cpp

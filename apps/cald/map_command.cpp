@@ -138,6 +138,13 @@ void add_map_command(CLI::App& app, Action& action) {
     cmd->add_option("--window", au.window, "authalic: iterations over which --tolerance is judged")
         ->check(CLI::Range(1, 100000))
         ->capture_default_str();
+    cmd->add_option("--gauss-newton-after", au.gauss_newton_after,
+                    "authalic: after this many iterations, precondition with the energy's "
+                    "Gauss-Newton Hessian, refactored as the map moves, instead of the object's "
+                    "Laplacian (meshes up to 20k vertices; a value at or above --max-iterations "
+                    "keeps the Laplacian)")
+        ->check(CLI::Range(0, 1000000))
+        ->capture_default_str();
     cmd->add_flag(
         "--no-global", [&c](std::int64_t) { c.global_smoothing = false; },
         "Ablation: no global smoothing (Algorithm 3)");

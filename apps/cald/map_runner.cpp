@@ -178,6 +178,7 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
                             {"folded_faces", a.certificate.folded_faces},
                             {"degree", a.certificate.degree},
                             {"total_area", a.certificate.total_area}};
+        j["gauss_newton_updates"] = a.gauss_newton_updates;
         j["guards"] = {{"folding_steps_refused", a.folding_steps_refused},
                        {"restarts", a.restarts},
                        {"start_faces_untangled", a.start_untangled_faces}};
@@ -196,6 +197,9 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
                         {"memory", o.memory},
                         {"max_step", o.max_step},
                         {"preconditioner_shift", o.preconditioner_shift},
+                        {"gauss_newton_after", o.gauss_newton_after},
+                        {"gauss_newton_refresh", o.gauss_newton_refresh},
+                        {"gauss_newton_max_vertices", o.gauss_newton_max_vertices},
                         {"max_edge", request.cald.max_edge}};
         return j;
     }

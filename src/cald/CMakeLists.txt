@@ -65,6 +65,7 @@ add_library(cald_param
     param/authalic_energy.cpp
     param/bijectivity.cpp
     param/cut_tree.cpp
+    param/gauss_newton_metric.cpp
     param/cald.cpp
     param/global_smoothing.cpp
     param/harmonic.cpp

@@ -195,6 +195,26 @@ TEST(CliTest, MapOfAMeshWithNoCertifiedStartExitsFourAndSuggestsMethodCald) {
     EXPECT_FALSE(std::filesystem::exists(dir / "s.off"));
 }
 
+TEST(CliTest, MapReportsTheGaussNewtonMetricsUpdates) {
+    const test::TempDir dir;
+    write_mesh(dir / "e.off", ellipsoid({3.0, 1.0, 0.7}, 3));
+    const auto run = [&](const std::string& after, const std::string& name) {
+        const Outcome r = cald("map -q --max-iterations 40 --tolerance 0 --gauss-newton-after " +
+                               after + " " + quote((dir / "e.off").string()) + " -o " +
+                               quote((dir / (name + ".off")).string()) + " --report " +
+                               quote((dir / (name + ".json")).string()));
+        EXPECT_EQ(r.code, 0) << r.err;
+        return nlohmann::json::parse(slurp(dir / (name + ".json")));
+    };
+    const auto on = run("5", "on");
+    EXPECT_GE(on.at("gauss_newton_updates").get<int>(), 1);
+    EXPECT_EQ(on.at("options").at("gauss_newton_after").get<int>(), 5);
+    // At or above --max-iterations: the Sobolev metric throughout.
+    const auto off = run("40", "off");
+    EXPECT_EQ(off.at("gauss_newton_updates").get<int>(), 0);
+    EXPECT_TRUE(on.at("bijectivity").at("certified").get<bool>());
+}
+
 TEST(CliTest, MapWithTheProgressiveStartSaysSoInTheReport) {
     const test::TempDir dir;
     write_mesh(dir / "e.off", ellipsoid({3.0, 1.0, 0.7}, 3));

@@ -20,6 +20,7 @@
 #include "cald/core/geometry.h"
 #include "cald/param/authalic_energy.h"
 #include "cald/param/authalic_prepared.h"
+#include "cald/param/gauss_newton_metric.h"
 #include "cald/param/progressive_map.h"
 #include "cald/param/sobolev_metric.h"
 #include "cald/param/sparse_cholesky.h"
@@ -51,11 +52,13 @@ Vertices retract(const Vertices& points, const Vertices& direction, double alpha
 void check_options(const AuthalicOptions& options, const std::string& function) {
     if (!(options.shape_weight >= 0.0) || options.max_iterations < 0 || options.memory < 0 ||
         !(options.tolerance >= 0.0) || options.window < 1 || !(options.max_step > 0.0) ||
-        !(options.preconditioner_shift > 0.0)) {
+        !(options.preconditioner_shift > 0.0) || options.gauss_newton_after < 0 ||
+        options.gauss_newton_refresh < 1 || options.gauss_newton_max_vertices < 0) {
         throw InvalidArgumentError(
             function +
             ": options out of range (shape_weight >= 0, max_iterations >= 0, "
-            "memory >= 0, tolerance >= 0, window >= 1, max_step > 0, preconditioner_shift > 0)");
+            "memory >= 0, tolerance >= 0, window >= 1, max_step > 0, preconditioner_shift > 0, "
+            "gauss_newton_after >= 0, gauss_newton_refresh >= 1, gauss_newton_max_vertices >= 0)");
     }
 }
 
@@ -68,6 +71,12 @@ void check_start(const TriMesh& object, const Vertices& start, const AuthalicOpt
                                    " points for " + std::to_string(object.num_vertices()) +
                                    " vertices");
     }
+}
+
+/// Whether the descent changes to the Gauss-Newton metric at some point (authalic.h).
+bool uses_gauss_newton(const TriMesh& object, const AuthalicOptions& options) {
+    return object.num_vertices() <= options.gauss_newton_max_vertices &&
+           options.max_iterations > options.gauss_newton_after;
 }
 
 void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
@@ -175,7 +184,16 @@ void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
     const auto t0 = Clock::now();
     Vertices g;
     double e = energy.value_and_gradient(x, g);
-    const auto precondition = [&](const Vertices& v) -> Vertices { return metric.solve(v); };
+    // The Gauss-Newton metric, from iteration gauss_newton_after + 1 on (authalic.h). It is
+    // made when the descent gets there (on a thread beside the start, its analysis slowed the
+    // start of the many descents that end before).
+    std::unique_ptr<param_detail::GaussNewtonMetric> gauss_newton;
+    const bool use_gauss_newton = uses_gauss_newton(object, options);
+    int next_update = options.gauss_newton_after + 1;
+    const auto precondition = [&](const Vertices& v) -> Vertices {
+        if (gauss_newton) return gauss_newton->solve(v);
+        return metric.solve(v);
+    };
     // One solve per iteration: the metric's inverse is linear, so P^-1 of the two-loop's q is
     // P^-1 g minus the pairs' multiples of P^-1 y, and P^-1 y is the difference of the P^-1 g
     // of the pair's two iterates.
@@ -192,6 +210,18 @@ void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
     const int iterations = std::isfinite(e) ? options.max_iterations : 0;
     result.stop_reason = std::isfinite(e) ? "max_iterations" : "start_not_admitted";
     for (int it = 1; it <= iterations; ++it) {
+        if (use_gauss_newton && it == next_update) {
+            // A new metric: the pairs' P^-1 y were made with the old one.
+            if (!gauss_newton) {
+                gauss_newton = std::make_unique<param_detail::GaussNewtonMetric>(
+                    object, energy, options.shape_weight, function);
+            }
+            gauss_newton->update(x);
+            next_update = it + std::max(options.gauss_newton_refresh,
+                                        gauss_newton->solves_per_factorisation());
+            pairs.clear();
+            pg = precondition(g);
+        }
         // Two-loop recursion with H0 = gamma P^-1.
         Vertices r = pg;
         std::vector<double> alpha(pairs.size());
@@ -274,15 +304,18 @@ void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
         if (options.progress) options.progress({it, e});
         const auto w = static_cast<std::size_t>(options.window);
         if (result.history.size() > w) {
-            // Converged: the energy falls by less than the tolerance over the window, and the
-            // area is nearly preserved (mean log^2 ratio below 0.01, Ca about 1.1 or less), so
-            // that the slow opening of a squeezed limb is not taken for the end; or it falls by
-            // less than 1e-6 of itself: a stall, whatever the map.
+            // Converged: the energy falls by less than the tolerance over the window, and,
+            // under the Sobolev metric, the area is nearly preserved (mean log^2 ratio below
+            // 0.01, Ca about 1.1 or less), so that the slow opening of a squeezed limb is not
+            // taken for the end (the Gauss-Newton metric follows the map, and opens limbs as
+            // fast as the rest: camel 2522 iterations with this clause, 330 without); or it
+            // falls by less than 1e-6 of itself: a stall, whatever the map.
             const double before = result.history[result.history.size() - 1 - w].energy;
             const double fall = before - e;
             const bool stall = fall <= 1e-6 * std::abs(e);
-            if (stall || (fall <= options.tolerance * std::abs(e) &&
-                          energy.area_value(x) <= 0.01 * 4.0 * std::numbers::pi)) {
+            if (stall ||
+                (fall <= options.tolerance * std::abs(e) &&
+                 (gauss_newton || energy.area_value(x) <= 0.01 * 4.0 * std::numbers::pi))) {
                 result.converged = true;
                 result.stop_reason = stall ? "stall" : "tolerance";
                 break;
@@ -290,6 +323,7 @@ void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
         }
     }
     result.seconds_optimise = seconds_since(t0);
+    if (gauss_newton) result.gauss_newton_updates = gauss_newton->updates();
     result.certificate = certify_spherical_map(object.F, x);
     if (!result.certificate.bijective()) {
         // Every accepted step had a finite energy, which implies the certificate; this would

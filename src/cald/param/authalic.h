@@ -11,7 +11,9 @@
 //    Laplacian is factored once by CHOLMOD (sparse_cholesky.h; on a second thread while the
 //    start is built, since it depends on the object alone) and each iteration costs one solve
 //    with three right-hand sides (P^-1 of the new gradient; the two-loop's P^-1 q and the scale of
-//    the initial inverse Hessian follow from the P^-1 y kept with each pair).
+//    the initial inverse Hessian follow from the P^-1 y kept with each pair). A descent that has
+//    not ended after 80 iterations changes to the Gauss-Newton metric of gauss_newton_metric.h
+//    (on meshes up to 20k vertices), which follows the map and is refactored every 20 or more.
 // 3. Every trial step is retracted to the sphere and accepted only if the energy is finite (no
 //    face folds or comes near a great circle, and the faces cover the sphere once) and falls
 //    enough (Armijo); otherwise it is halved. So every iterate, and the result, carries the
@@ -66,6 +68,20 @@ struct AuthalicOptions {
     double max_step = 0.25;
     /// Weight of the mass matrix in the preconditioner L + delta M.
     double preconditioner_shift = 1.0;
+    /// After this many iterations, the metric is the Gauss-Newton one of gauss_newton_metric.h,
+    /// updated every gauss_newton_refresh iterations or more (no more often than one
+    /// factorisation costs in solves), with the L-BFGS pairs dropped at each update; this on
+    /// meshes of at most gauss_newton_max_vertices vertices (0: the Sobolev metric throughout).
+    /// Before it, and on larger meshes, the Sobolev metric. Descents that end within
+    /// gauss_newton_after iterations (most meshes, which the start leaves close to the end) never
+    /// pay for its factorisations; the long ones, where limbs squeezed on the sphere open slowly,
+    /// take several times fewer iterations with it. On the 50 shared meshes up to 15k vertices:
+    /// 17,962 -> 6,395 iterations, 1.14x less time in all (dino 7.4x, knight 4.6x, camel 1.9x),
+    /// Ca and Cs lower on most; the 10-14k meshes whose factor fills in much (cortex, striatum)
+    /// were slower, by up to 2.3x.
+    int gauss_newton_after = 80;
+    int gauss_newton_refresh = 20;
+    long gauss_newton_max_vertices = 20000;
     AuthalicStart start_method = AuthalicStart::progressive;
     TutteMapOptions start;
     /// Options of the progressive start (its shape_weight is this shape_weight).
@@ -110,7 +126,8 @@ struct AuthalicResult {
     /// Trial steps that would have folded a face (or put its corners on a great circle), and
     /// were halved instead.
     std::size_t folding_steps_refused = 0;
-    std::size_t restarts = 0;  ///< L-BFGS memory dropped after a non-descent direction
+    std::size_t restarts = 0;      ///< L-BFGS memory dropped after a non-descent direction
+    int gauss_newton_updates = 0;  ///< factorisations of the Gauss-Newton metric
     double seconds_start = 0.0, seconds_optimise = 0.0;
     /// The factorisation of the descent's metric. authalic_map makes it on a second thread while
     /// the start is built, so its seconds overlap seconds_start; seconds_factor_wait is the part

@@ -318,6 +318,9 @@ class Refiner {
         AuthalicOptions o;
         o.shape_weight = options_.shape_weight;
         o.max_iterations = options_.level_iterations;
+        // The levels keep the Sobolev metric, factored beside the splits: their descents are
+        // short (level_iterations).
+        o.gauss_newton_max_vertices = 0;
         // Every split kept the level certified, so it is not certified again here.
         const AuthalicResult r = param_detail::authalic_descent_prepared(
             prepared->mesh, prepared->energy, *prepared->metric.factor, std::move(start), o);

@@ -84,6 +84,12 @@ struct SparseCholesky::Factor {
 SparseCholesky::~SparseCholesky() = default;
 
 SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& matrix, Ordering ordering)
+    : SparseCholesky(matrix, ordering, AnalyseOnly{}) {
+    factor(matrix);
+}
+
+SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& pattern, Ordering ordering,
+                               AnalyseOnly)
     : factor_(std::make_unique<Factor>()) {
     cholmod_common& c = factor_->llt.cholmod();
     c.print = 0;  // the library never prints: a failure is ok() == false, for the caller to report
@@ -94,14 +100,27 @@ SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& matrix, Orderi
         c.method[0].ordering = CHOLMOD_NESDIS;
     }
     const SerialBlas serial;
+    factor_->llt.analyzePattern(pattern);
     // Eigen's wrapper does not look at the analysis' status before factoring, and a failed one
     // (out of memory) leaves no factor to factor into.
-    factor_->llt.analyzePattern(matrix);
-    if (c.status < CHOLMOD_OK) return;
+    analysed_ = c.status >= CHOLMOD_OK;
+    if (analysed_) {
+        entries_ = c.lnz;
+        flops_ = c.fl;
+    }
+}
+
+bool SparseCholesky::factor(const Eigen::SparseMatrix<double>& matrix) {
+    ok_ = false;
+    factor_->tree.reset();
+    if (!analysed_) return false;
+    const SerialBlas serial;
     factor_->llt.factorize(matrix);
+    const cholmod_common& c = factor_->llt.cholmod();
     ok_ = c.status >= CHOLMOD_OK && factor_->llt.info() == Eigen::Success &&
           factor_->llt.factor()->is_super;
     if (ok_) factor_->tree.emplace(*factor_->llt.factor());
+    return ok_;
 }
 
 Eigen::MatrixXd SparseCholesky::solve(const Eigen::MatrixXd& rhs) const {

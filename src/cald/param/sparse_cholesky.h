@@ -46,11 +46,27 @@ class SparseCholesky {
     /// positive definite.
     explicit SparseCholesky(const Eigen::SparseMatrix<double>& matrix,
                             Ordering ordering = Ordering::automatic);
+    /// Analyses the pattern of `pattern` (its lower triangle) without factoring: ok() is false
+    /// until factor() is called. For a matrix refactored many times with one pattern (the
+    /// Gauss-Newton metric of gauss_newton_metric.h): the ordering and the symbolic
+    /// factorisation are made once.
+    struct AnalyseOnly {};
+    SparseCholesky(const Eigen::SparseMatrix<double>& pattern, Ordering ordering, AnalyseOnly);
     ~SparseCholesky();
     SparseCholesky(const SparseCholesky&) = delete;
     SparseCholesky& operator=(const SparseCholesky&) = delete;
 
     [[nodiscard]] bool ok() const { return ok_; }
+    /// Whether the analysis succeeded (it fails only for want of memory).
+    [[nodiscard]] bool analysed() const { return analysed_; }
+    /// The analysis' count of the factor's entries and of the factorisation's floating-point
+    /// operations (0 if it failed).
+    [[nodiscard]] double factor_entries() const { return entries_; }
+    [[nodiscard]] double factor_flops() const { return flops_; }
+    /// Factors `matrix` anew on the analysis already made; it must have the analysed pattern
+    /// (its lower triangle: the same nonzero positions). Returns ok(): false if the analysis
+    /// failed or the matrix is not positive definite.
+    bool factor(const Eigen::SparseMatrix<double>& matrix);
     /// The solution of matrix * x = rhs, one column per right-hand side; the same bits for any
     /// thread count.
     /// \throw NumericalError if not ok()
@@ -59,6 +75,8 @@ class SparseCholesky {
   private:
     struct Factor;  // CHOLMOD's, kept out of this header
     std::unique_ptr<Factor> factor_;
+    bool analysed_ = false;
+    double entries_ = 0.0, flops_ = 0.0;
     bool ok_ = false;
 };
 

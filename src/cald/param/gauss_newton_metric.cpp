@@ -1,0 +1,209 @@
+// Based on: Gauss-Newton; Teran et al. 2005 and Shtengel et al. 2017 (per-element positive
+// semi-definite Hessians). See gauss_newton_metric.h for the matrix.
+
+#include "cald/param/gauss_newton_metric.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <utility>
+
+#include "cald/core/errors.h"
+#include "cald/core/geometry.h"
+#include "cald/core/sphere.h"
+
+namespace cald::param_detail {
+namespace {
+
+constexpr int kEntries = 21;  // a face's lower-triangle entries: 3 diagonal blocks of 3, 3 of 4
+
+/// (row, column) in the face's 6 x 6 block of entry e, in the order the values are made: the
+/// diagonal blocks' (0,0), (1,0), (1,1) for corners 0, 1, 2; then the blocks of corners (0,1),
+/// (0,2), (1,2), entries (0,0), (0,1), (1,0), (1,1).
+struct Entry {
+    int p, s, q, u;  // corner p's coordinate s, corner q's coordinate u
+};
+constexpr Entry kEntry[kEntries] = {
+    {0, 0, 0, 0}, {0, 1, 0, 0}, {0, 1, 0, 1}, {1, 0, 1, 0}, {1, 1, 1, 0}, {1, 1, 1, 1},
+    {2, 0, 2, 0}, {2, 1, 2, 0}, {2, 1, 2, 1}, {0, 0, 1, 0}, {0, 0, 1, 1}, {0, 1, 1, 0},
+    {0, 1, 1, 1}, {0, 0, 2, 0}, {0, 0, 2, 1}, {0, 1, 2, 0}, {0, 1, 2, 1}, {1, 0, 2, 0},
+    {1, 0, 2, 1}, {1, 1, 2, 0}, {1, 1, 2, 1}};
+
+/// The entry's place in the whole matrix's lower triangle.
+std::pair<int, int> global_position(const Entry& e, const int* v) {
+    const int row = 2 * v[e.p] + e.s, col = 2 * v[e.q] + e.u;
+    return row >= col ? std::pair{row, col} : std::pair{col, row};
+}
+
+}  // namespace
+
+GaussNewtonMetric::GaussNewtonMetric(const TriMesh& object, const AuthalicEnergy& energy,
+                                     double shape_weight, const std::string& function)
+    : faces_(energy.faces()),
+      area_(energy.object_areas()),
+      cot_(corner_cotangents(object)),
+      shape_weight_(shape_weight),
+      function_(function) {
+    const auto n = static_cast<int>(object.num_vertices());
+    const auto nf = static_cast<int>(faces_.rows());
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(static_cast<std::size_t>(nf) * kEntries + 3 * static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) {
+        t.emplace_back(2 * i, 2 * i, 1.0);
+        t.emplace_back(2 * i + 1, 2 * i, 1.0);
+        t.emplace_back(2 * i + 1, 2 * i + 1, 1.0);
+    }
+    for (int f = 0; f < nf; ++f) {
+        const int v[3] = {faces_(f, 0), faces_(f, 1), faces_(f, 2)};
+        for (const Entry& e : kEntry) {
+            const auto [row, col] = global_position(e, v);
+            t.emplace_back(row, col, 1.0);
+        }
+    }
+    matrix_.resize(2 * n, 2 * n);
+    matrix_.setFromTriplets(t.begin(), t.end());
+    matrix_.makeCompressed();
+    t = {};
+    const auto position = [&](int row, int col) {
+        const int* begin = matrix_.innerIndexPtr() + matrix_.outerIndexPtr()[col];
+        const int* end = matrix_.innerIndexPtr() + matrix_.outerIndexPtr()[col + 1];
+        return static_cast<int>(std::lower_bound(begin, end, row) - matrix_.innerIndexPtr());
+    };
+    const auto values = static_cast<std::size_t>(matrix_.nonZeros());
+    mass_values_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(values));
+    const Eigen::VectorXd mass = lumped_vertex_areas(object, area_);
+    for (int i = 0; i < n; ++i) {
+        mass_values_(position(2 * i, 2 * i)) = kMassShift * mass(i);
+        mass_values_(position(2 * i + 1, 2 * i + 1)) = kMassShift * mass(i);
+    }
+    std::vector<int> target(static_cast<std::size_t>(nf) * kEntries);
+    source_begin_.assign(values + 1, 0);
+    for (int f = 0; f < nf; ++f) {
+        const int v[3] = {faces_(f, 0), faces_(f, 1), faces_(f, 2)};
+        for (int e = 0; e < kEntries; ++e) {
+            const auto [row, col] = global_position(kEntry[e], v);
+            const int k = position(row, col);
+            target[static_cast<std::size_t>(f) * kEntries + e] = k;
+            ++source_begin_[static_cast<std::size_t>(k) + 1];
+        }
+    }
+    for (std::size_t k = 0; k < values; ++k) source_begin_[k + 1] += source_begin_[k];
+    sources_.resize(target.size());
+    std::vector<int> next(source_begin_.begin(), source_begin_.end() - 1);
+    for (std::size_t j = 0; j < target.size(); ++j) {
+        sources_[static_cast<std::size_t>(next[static_cast<std::size_t>(target[j])]++)] =
+            static_cast<int>(j);
+    }
+    factor_ = std::make_unique<SparseCholesky>(matrix_, SparseCholesky::Ordering::automatic,
+                                               SparseCholesky::AnalyseOnly{});
+    if (!factor_->analysed()) {
+        throw NumericalError(function_ + ": the Gauss-Newton metric of the " + std::to_string(n) +
+                             "-vertex mesh could not be analysed (out of memory?)");
+    }
+    basis_.resize(n, 6);
+}
+
+void GaussNewtonMetric::update(const Vertices& points) {
+    const Eigen::Index n = points.rows(), nf = faces_.rows();
+#pragma omp parallel for schedule(static)
+    for (Eigen::Index i = 0; i < n; ++i) {
+        const Eigen::Vector3d p = points.row(i).transpose();
+        Eigen::Index k = 0;
+        p.cwiseAbs().minCoeff(&k);
+        const Eigen::Vector3d e1 = p.cross(Eigen::Vector3d::Unit(k)).normalized();
+        basis_.block<1, 3>(i, 0) = e1.transpose();
+        basis_.block<1, 3>(i, 3) = p.cross(e1).transpose();
+    }
+    Eigen::Matrix<double, Eigen::Dynamic, kEntries> entries(nf, kEntries);
+    const double mu = shape_weight_;
+    int bad = 0;
+#pragma omp parallel for schedule(static) reduction(+ : bad)
+    for (Eigen::Index f = 0; f < nf; ++f) {
+        const int v[3] = {faces_(f, 0), faces_(f, 1), faces_(f, 2)};
+        const Eigen::Vector3d a = points.row(v[0]).transpose();
+        const Eigen::Vector3d b = points.row(v[1]).transpose();
+        const Eigen::Vector3d c = points.row(v[2]).transpose();
+        const Eigen::Vector3d normal = (b - a).cross(c - a);
+        const double det = a.dot(normal);
+        const double denom = 1.0 + a.dot(b) + b.dot(c) + c.dot(a);
+        const double omega = solid_angle(det, denom);
+        const double S = 0.5 * normal.norm();
+        const double A = area_(f);
+        if (!(omega > 0.0) || !(S > 0.0)) {
+            ++bad;
+            continue;
+        }
+        // d omega / d a = 2 (denom b x c - det (b + c)) / (det^2 + denom^2), and cyclically
+        // (authalic_face.h).
+        const double scale = 2.0 / (det * det + denom * denom);
+        const Eigen::Vector3d d_omega[3] = {scale * (denom * b.cross(c) - det * (b + c)),
+                                            scale * (denom * c.cross(a) - det * (a + c)),
+                                            scale * (denom * a.cross(b) - det * (a + b))};
+        const double log_ratio = std::log(omega / A);
+        const double curvature = std::max(
+            0.0, 2.0 * log_ratio / omega + (A + omega) * (1.0 - log_ratio) / (omega * omega));
+        Eigen::Matrix<double, 3, 2> tangent[3];
+        Eigen::Matrix<double, 6, 1> j;
+        for (int k = 0; k < 3; ++k) {
+            tangent[k].col(0) = basis_.block<1, 3>(v[k], 0).transpose();
+            tangent[k].col(1) = basis_.block<1, 3>(v[k], 3).transpose();
+            j.segment<2>(2 * k) = tangent[k].transpose() * d_omega[k];
+        }
+        // The cotangent stiffness: Q = 1/2 (cot_0 |c - b|^2 + cot_1 |c - a|^2 + cot_2 |b - a|^2).
+        const double c0 = cot_(f, 0), c1 = cot_(f, 1), c2 = cot_(f, 2);
+        Eigen::Matrix3d K;
+        K << c1 + c2, -c2, -c1, -c2, c0 + c2, -c0, -c1, -c0, c0 + c1;
+        K *= mu * A / S;
+        for (int e = 0; e < kEntries; ++e) {
+            const Entry& x = kEntry[e];
+            const double tt = tangent[x.p].col(x.s).dot(tangent[x.q].col(x.u));
+            entries(f, e) = curvature * j(2 * x.p + x.s) * j(2 * x.q + x.u) + K(x.p, x.q) * tt;
+        }
+    }
+    if (bad > 0) {
+        throw NumericalError(function_ + ": internal error: the Gauss-Newton metric met " +
+                             std::to_string(bad) + " faces with no positive area");
+    }
+    double* value = matrix_.valuePtr();
+    const double* entry = entries.data();  // column-major: face f's entry e at e * nf + f
+    const auto values = static_cast<Eigen::Index>(matrix_.nonZeros());
+#pragma omp parallel for schedule(static)
+    for (Eigen::Index k = 0; k < values; ++k) {
+        double sum = mass_values_(k);
+        for (int j = source_begin_[static_cast<std::size_t>(k)];
+             j < source_begin_[static_cast<std::size_t>(k) + 1]; ++j) {
+            const int src = sources_[static_cast<std::size_t>(j)];
+            sum += entry[static_cast<Eigen::Index>(src % kEntries) * nf + src / kEntries];
+        }
+        value[k] = sum;
+    }
+    ++updates_;
+    if (!factor_->factor(matrix_)) {
+        throw NumericalError(function_ + ": the Gauss-Newton metric of the " + std::to_string(n) +
+                             "-vertex map could not be factored");
+    }
+}
+
+int GaussNewtonMetric::solves_per_factorisation() const {
+    const double entries = std::max(1.0, factor_->factor_entries());
+    return static_cast<int>(std::ceil(factor_->factor_flops() / (4.0 * entries)));
+}
+
+Vertices GaussNewtonMetric::solve(const Vertices& v) const {
+    const Eigen::Index n = v.rows();
+    Eigen::MatrixXd rhs(2 * n, 1);
+    for (Eigen::Index i = 0; i < n; ++i) {
+        rhs(2 * i, 0) = basis_.block<1, 3>(i, 0).dot(v.row(i));
+        rhs(2 * i + 1, 0) = basis_.block<1, 3>(i, 3).dot(v.row(i));
+    }
+    const Eigen::MatrixXd d = factor_->solve(rhs);
+    Vertices out(n, 3);
+    for (Eigen::Index i = 0; i < n; ++i) {
+        out.row(i) =
+            d(2 * i, 0) * basis_.block<1, 3>(i, 0) + d(2 * i + 1, 0) * basis_.block<1, 3>(i, 3);
+    }
+    return out;
+}
+
+}  // namespace cald::param_detail

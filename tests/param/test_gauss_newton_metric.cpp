@@ -1,0 +1,183 @@
+#include <gtest/gtest.h>
+
+#include <omp.h>
+
+#include <Eigen/SparseCore>
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "cald/core/errors.h"
+#include "cald/core/genus_zero_mesh.h"
+#include "cald/core/geometry.h"
+#include "cald/core/shapes.h"
+#include "cald/io/mesh_io.h"
+#include "cald/param/authalic.h"
+#include "cald/param/authalic_energy.h"
+#include "cald/param/gauss_newton_metric.h"
+#include "cald/param/progressive_map.h"
+#include "support/test_data.h"
+
+namespace cald {
+namespace {
+
+using param_detail::GaussNewtonMetric;
+
+// An elongated, bent surface: a conformal map squeezes its ends, and the descent is long.
+TriMesh banana(int subdivisions) {
+    TriMesh m = ellipsoid({4.0, 1.0, 0.8}, subdivisions);
+    for (Eigen::Index v = 0; v < m.V.rows(); ++v) {
+        const double x = m.V(v, 0);
+        m.V(v, 2) += 0.15 * x * x;
+        m.V(v, 1) += 0.05 * x * m.V(v, 2);
+    }
+    return m;
+}
+
+/// d in the metric's tangent coordinates (two a vertex) for the tangent field u.
+Eigen::VectorXd coordinates(const GaussNewtonMetric& metric, const Vertices& u) {
+    const auto& basis = metric.basis();
+    Eigen::VectorXd d(2 * u.rows());
+    for (Eigen::Index i = 0; i < u.rows(); ++i) {
+        d(2 * i) = basis.block<1, 3>(i, 0).dot(u.row(i));
+        d(2 * i + 1) = basis.block<1, 3>(i, 3).dot(u.row(i));
+    }
+    return d;
+}
+
+Vertices random_tangent(const Vertices& points, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> normal;
+    Vertices u(points.rows(), 3);
+    for (Eigen::Index i = 0; i < points.rows(); ++i) {
+        const Eigen::RowVector3d r(normal(rng), normal(rng), normal(rng));
+        const Eigen::RowVector3d x = points.row(i);
+        u.row(i) = r - r.dot(x) * x;
+    }
+    return u;
+}
+
+TEST(GaussNewtonMetricTest, IsPositiveDefiniteAndSolvesItsOwnMatrix) {
+    const GenusZeroMesh mesh(banana(2));
+    const Vertices start = progressive_sphere_map(mesh).points;
+    const AuthalicEnergy energy(mesh.mesh(), 0.01);
+    GaussNewtonMetric metric(mesh.mesh(), energy, 0.01, "test");
+    metric.update(start);
+    EXPECT_EQ(metric.updates(), 1);
+    const Eigen::SparseMatrix<double> full = metric.matrix().selfadjointView<Eigen::Lower>();
+    ASSERT_EQ(full.rows(), 2 * mesh.mesh().num_vertices());
+    for (unsigned seed = 1; seed <= 3; ++seed) {
+        const Vertices u = random_tangent(start, seed);
+        const Vertices x = metric.solve(u);
+        // The solution is tangent at each point, and solves the metric's own system.
+        for (Eigen::Index i = 0; i < x.rows(); ++i) {
+            EXPECT_NEAR(x.row(i).dot(start.row(i)), 0.0, 1e-12) << i;
+        }
+        const Eigen::VectorXd d = coordinates(metric, x);
+        const Eigen::VectorXd r = coordinates(metric, u);
+        EXPECT_LT((full * d - r).norm(), 1e-9 * r.norm()) << seed;
+        EXPECT_GT(d.dot(full * d), 0.0);
+    }
+}
+
+TEST(GaussNewtonMetricTest, IsTheEnergysHessianWhereEveryFaceKeepsItsArea) {
+    // The regular icosahedron on its sphere: its 20 faces are congruent, so every spherical
+    // face has exactly its object area (both scaled to 4 pi) and the gradient vanishes. There,
+    // with no conformal term, the left-out part of the area term's Hessian (g' times the
+    // Hessian of omega) is zero, and the metric is the Hessian itself, up to its mass shift.
+    const TriMesh object = icosphere(0);
+    const Vertices points = object.V.rowwise().normalized();
+    const AuthalicEnergy energy(object, 0.0);
+    Vertices g;
+    const double e0 = energy.value_and_gradient(points, g);
+    ASSERT_LT(e0, 1e-24);
+    ASSERT_LT(g.norm(), 1e-12);
+    GaussNewtonMetric metric(object, energy, 0.0, "test");
+    metric.update(points);
+    const Eigen::SparseMatrix<double> full = metric.matrix().selfadjointView<Eigen::Lower>();
+    for (unsigned seed = 1; seed <= 4; ++seed) {
+        const Vertices u = random_tangent(points, seed);
+        const Eigen::VectorXd d = coordinates(metric, u);
+        const double t = 1e-4;
+        Vertices plus = points + t * u, minus = points - t * u;
+        plus.rowwise().normalize();
+        minus.rowwise().normalize();
+        const double second = (energy.value(plus) - 2.0 * e0 + energy.value(minus)) / (t * t);
+        const double quadratic = d.dot(full * d);
+        EXPECT_NEAR(quadratic, second, 2e-3 * second) << seed;
+    }
+}
+
+TEST(GaussNewtonMetricTest, TheDescentWithItGoesLowerThanWithTheSobolevMetric) {
+    const GenusZeroMesh mesh(banana(3));
+    AuthalicOptions sobolev;
+    sobolev.gauss_newton_max_vertices = 0;
+    sobolev.max_iterations = 60;
+    sobolev.tolerance = 0.0;
+    AuthalicOptions gauss_newton = sobolev;
+    gauss_newton.gauss_newton_max_vertices = 20000;
+    gauss_newton.gauss_newton_after = 10;
+    const AuthalicResult a = authalic_map(mesh, sobolev);
+    const AuthalicResult b = authalic_map(mesh, gauss_newton);
+    EXPECT_EQ(a.gauss_newton_updates, 0);
+    // Updated at iteration 11 and then every 20 or more.
+    EXPECT_GE(b.gauss_newton_updates, 1);
+    EXPECT_LE(b.gauss_newton_updates, 3);
+    ASSERT_EQ(a.iterations, 60);
+    ASSERT_GT(b.iterations, 10);
+    // The first 10 iterations are the same descent. Then, in at most as many iterations, the
+    // Gauss-Newton descent goes lower (on this mesh it stalls, converged, before 60).
+    EXPECT_EQ(a.history[10].energy, b.history[10].energy);
+    EXPECT_LT(b.history.back().energy, a.history.back().energy);
+    EXPECT_TRUE(b.certificate.bijective());
+    EXPECT_EQ(b.final_metrics.flipped_triangles, 0u);
+    for (std::size_t i = 1; i < b.history.size(); ++i) {
+        EXPECT_LE(b.history[i].energy, b.history[i - 1].energy) << i;
+    }
+}
+
+TEST(GaussNewtonMetricTest, TheDescentWithItIsTheSameForOneAndTwoThreads) {
+    const GenusZeroMesh mesh(banana(2));
+    AuthalicOptions o;
+    o.gauss_newton_after = 5;
+    o.max_iterations = 70;
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(1);
+    const AuthalicResult one = authalic_map(mesh, o);
+    omp_set_num_threads(2);
+    const AuthalicResult two = authalic_map(mesh, o);
+    omp_set_num_threads(saved);
+    EXPECT_GE(one.gauss_newton_updates, 2);
+    EXPECT_EQ(one.points, two.points);
+}
+
+TEST(GaussNewtonMetricTest, OutOfRangeOptionsAreRefused) {
+    const GenusZeroMesh mesh(icosphere(1));
+    AuthalicOptions o;
+    o.gauss_newton_refresh = 0;
+    EXPECT_THROW((void)authalic_map(mesh, o), InvalidArgumentError);
+    o = {};
+    o.gauss_newton_after = -1;
+    EXPECT_THROW((void)authalic_map(mesh, o), InvalidArgumentError);
+    o = {};
+    o.gauss_newton_max_vertices = -1;
+    EXPECT_THROW((void)authalic_map(mesh, o), InvalidArgumentError);
+}
+
+TEST(GaussNewtonMetricRealDataTest, TheKnightsLongDescentIsShort) {
+    CALD_REQUIRE_SHARED_DATA();
+    // Under the Sobolev metric alone the decimated knight took 2141 iterations (session 10's
+    // bench_map); with the Gauss-Newton metric after 80, 187.
+    const GenusZeroMesh mesh(
+        read_mesh(*test::shared_data() / "meshes" / "knight_decimated_502v.off").mesh);
+    const AuthalicResult r = authalic_map(mesh);
+    EXPECT_TRUE(r.converged) << r.stop_reason;
+    EXPECT_LT(r.iterations, 500);
+    EXPECT_GT(r.gauss_newton_updates, 0);
+    EXPECT_TRUE(r.certificate.bijective());
+    EXPECT_EQ(r.final_metrics.flipped_triangles, 0u);
+    EXPECT_LT(r.final_metrics.area_distortion, 1.08);
+}
+
+}  // namespace
+}  // namespace cald
