@@ -11,8 +11,11 @@
 //   authalic   seconds, iterations, converged, final Ca / Ca_obj / Cs / Cws, flips, certified
 //              (the map's certificate of bijectivity)
 //   cald       seconds, final Ca / Cs / flips of the map of the input mesh (final_input_metrics)
-//   ablations  (--method cald only, unless --no-ablations) Ca of the initial map, of the map
-//              without global smoothing and of the map without local smoothing
+//   ablations  (unless --no-ablations) with --method cald, Ca of the initial map, of the map
+//              without global smoothing and of the map without local smoothing; with --method
+//              authalic, the authalic map with the Sobolev metric throughout (no Gauss-Newton
+//              metric, authalic.h): its seconds, iterations, Ca and Cs, and its seconds over the
+//              default's (both run twice, alternating, mesh by mesh, and keep the faster time)
 //   reference  the original CALD's Ca / Ca_obj / Cs / seconds, SEM's Ca / Ca_obj / Cs / flips /
 //              seconds, "-" for a mesh they were not measured on
 //   ratios     authalic Ca / SEM Ca and whether it beats SEM (lower); authalic Cs / our CALD's Cs
@@ -110,7 +113,7 @@ Cell integer(long long value) { return {std::to_string(value), std::to_string(va
 
 Cell flag(bool value) { return {value ? "yes" : "no", value ? "yes" : "no"}; }
 
-enum class Group { always, authalic, cald, ablations, both };
+enum class Group { always, authalic, cald, ablations, authalic_ablations, both };
 
 struct Column {
     const char* key;    ///< CSV header
@@ -133,6 +136,12 @@ const Column kColumns[] = {
     {"authalic_cws", "A_Cws", "authalic Cws", 7, Group::authalic},
     {"authalic_flips", "A_fl", "authalic flips", 4, Group::authalic},
     {"authalic_certified", "A_crt", "authalic certified", 5, Group::authalic},
+    {"authalic_gauss_newton_updates", "A_gn", "authalic Gauss-Newton updates", 4, Group::authalic},
+    {"sobolev_seconds", "So_s", "Sobolev-only s", 6, Group::authalic_ablations},
+    {"sobolev_iterations", "So_it", "Sobolev-only it", 5, Group::authalic_ablations},
+    {"sobolev_ca", "So_Ca", "Sobolev-only Ca", 6, Group::authalic_ablations},
+    {"sobolev_cs", "So_Cs", "Sobolev-only Cs", 6, Group::authalic_ablations},
+    {"speedup_over_sobolev", "xSo", "speed-up over Sobolev-only", 6, Group::authalic_ablations},
     {"cald_seconds", "C_s", "CALD s", 7, Group::cald},
     {"cald_ca", "C_Ca", "CALD Ca", 6, Group::cald},
     {"cald_cs", "C_Cs", "CALD Cs", 6, Group::cald},
@@ -179,6 +188,8 @@ bool shown(const Column& column, const Options& options) {
             return cald;
         case Group::ablations:
             return options.method == Method::cald && options.ablations;
+        case Group::authalic_ablations:
+            return options.method == Method::authalic && options.ablations;
         case Group::both:
             return authalic && cald;
     }
@@ -191,6 +202,7 @@ struct AuthalicFigures {
     int iterations = 0;
     bool converged = false, certified = false;
     double seconds = 0.0;
+    int gauss_newton_updates = 0;
 };
 
 struct CaldFigures {
@@ -203,6 +215,7 @@ struct Row {
     std::string name;
     long vertices = 0;
     std::optional<AuthalicFigures> authalic;
+    std::optional<AuthalicFigures> sobolev;  ///< the ablation: the Sobolev metric throughout
     std::optional<CaldFigures> cald;
 };
 
@@ -238,6 +251,15 @@ std::map<std::string, Cell> cells(const Row& row, const Table& orig, const Table
         c["authalic_cws"] = fixed(f.worst_length_distortion, 2);
         c["authalic_flips"] = integer(static_cast<long long>(f.flipped_triangles));
         c["authalic_certified"] = flag(r.certified);
+        c["authalic_gauss_newton_updates"] = integer(r.gauss_newton_updates);
+        if (row.sobolev) {
+            const auto& so = *row.sobolev;
+            c["sobolev_seconds"] = fixed(so.seconds, 2);
+            c["sobolev_iterations"] = integer(so.iterations);
+            c["sobolev_ca"] = fixed(so.final_metrics.area_distortion, 3);
+            c["sobolev_cs"] = fixed(so.final_metrics.length_distortion, 3);
+            c["speedup_over_sobolev"] = times(so.seconds / r.seconds);
+        }
         if (sem_ca) {
             c["authalic_ca_over_sem"] = fixed(f.area_distortion / *sem_ca, 3);
             c["beats_sem_ca"] = flag(round3(f.area_distortion) < *sem_ca);
@@ -292,8 +314,11 @@ std::vector<std::string> summary(const std::vector<Row>& rows, const Options& op
     std::snprintf(line, sizeof line, "%zu meshes mapped, %d skipped", rows.size(), skipped);
     lines.emplace_back(line);
     if (options.method != Method::cald) {
-        int certified = 0, with_sem = 0, beats_sem = 0, with_orig = 0, cs_orig = 0, both = 0,
-            cs_cald = 0;
+        int certified = 0, with_sem = 0, beats_sem = 0, faster_than_sem = 0, with_orig = 0,
+            cs_orig = 0, both = 0, cs_cald = 0;
+        int ablated = 0, faster_than_sobolev = 0, ca_vs_sobolev = 0, cs_vs_sobolev = 0;
+        long iterations = 0, sobolev_iterations = 0;
+        double sobolev_seconds = 0.0;
         std::vector<double> ca;
         double seconds = 0.0, worst = 0.0;
         std::string worst_name;
@@ -306,9 +331,24 @@ std::vector<std::string> summary(const std::vector<Row>& rows, const Options& op
                 worst_name = row.name;
             }
             seconds += row.authalic->seconds;
+            iterations += row.authalic->iterations;
             if (const auto s = lookup(sem, row.name, "ca")) {
                 ++with_sem;
                 beats_sem += round3(f.area_distortion) < *s;
+            }
+            if (const auto s = lookup(sem, row.name, "seconds")) {
+                faster_than_sem += row.authalic->seconds < *s;
+            }
+            if (row.sobolev) {
+                const auto& so = *row.sobolev;
+                ++ablated;
+                sobolev_seconds += so.seconds;
+                sobolev_iterations += so.iterations;
+                faster_than_sobolev += row.authalic->seconds < so.seconds;
+                ca_vs_sobolev +=
+                    round3(f.area_distortion) <= round3(so.final_metrics.area_distortion);
+                cs_vs_sobolev +=
+                    round3(f.length_distortion) <= round3(so.final_metrics.length_distortion);
             }
             if (const auto s = lookup(orig, row.name, "cald_cs")) {
                 ++with_orig;
@@ -335,8 +375,19 @@ std::vector<std::string> summary(const std::vector<Row>& rows, const Options& op
                           cs_cald, both);
             lines.emplace_back(line);
         }
-        std::snprintf(line, sizeof line, "authalic: %.2f s in total", seconds);
+        std::snprintf(line, sizeof line,
+                      "authalic: %.2f s and %ld iterations in total; faster than SEM on %d of %d",
+                      seconds, iterations, faster_than_sem, with_sem);
         lines.emplace_back(line);
+        if (ablated > 0) {
+            std::snprintf(line, sizeof line,
+                          "Sobolev-only: %.2f s and %ld iterations in total (%.2fx the default's "
+                          "time); the default is faster on %d of %d, its Ca no worse on %d, its "
+                          "Cs no worse on %d",
+                          sobolev_seconds, sobolev_iterations, sobolev_seconds / seconds,
+                          faster_than_sobolev, ablated, ca_vs_sobolev, cs_vs_sobolev);
+            lines.emplace_back(line);
+        }
     }
     if (options.method != Method::authalic) {
         int no_flips = 0, compared = 0, ca_ok = 0, ca_obj_ok = 0, cs_ok = 0, all_ok = 0, fast = 0;
@@ -433,6 +484,7 @@ int main(int argc, char** argv) {
     const bool run_authalic = options.method != Method::cald;
     const bool run_cald = options.method != Method::authalic;
     const bool run_ablations = options.method == Method::cald && options.ablations;
+    const bool run_authalic_ablations = options.method == Method::authalic && options.ablations;
     const Table orig = read_table(source / "bench" / "reference_cald.csv");
     const Table sem = read_table(source / "bench" / "reference_sem.csv");
 
@@ -484,10 +536,27 @@ int main(int argc, char** argv) {
             const cald::GenusZeroMesh mesh(std::move(loaded.mesh));
             row.vertices = static_cast<long>(mesh.mesh().num_vertices());
             if (run_authalic) {
-                const auto start = Clock::now();
-                const cald::AuthalicResult r = cald::authalic_map(mesh);
-                row.authalic = AuthalicFigures{r.final_metrics, r.iterations, r.converged,
-                                               r.certificate.bijective(), seconds_since(start)};
+                // With the ablation, each of the two runs twice, alternating, and keeps its
+                // faster time (the maps are the same each time): a single run of each, one after
+                // the other, favoured the second by up to 30% on the small meshes.
+                const int runs = run_authalic_ablations ? 2 : 1;
+                const auto timed = [&](const cald::AuthalicOptions& o,
+                                       std::optional<AuthalicFigures>& figures) {
+                    const auto start = Clock::now();
+                    const cald::AuthalicResult r = cald::authalic_map(mesh, o);
+                    const double seconds = seconds_since(start);
+                    if (!figures || seconds < figures->seconds) {
+                        figures = AuthalicFigures{r.final_metrics, r.iterations,
+                                                  r.converged,     r.certificate.bijective(),
+                                                  seconds,         r.gauss_newton_updates};
+                    }
+                };
+                cald::AuthalicOptions sobolev;
+                sobolev.gauss_newton_max_vertices = 0;
+                for (int run = 0; run < runs; ++run) {
+                    timed({}, row.authalic);
+                    if (run_authalic_ablations) timed(sobolev, row.sobolev);
+                }
             }
             if (run_cald) {
                 const auto start = Clock::now();

@@ -150,7 +150,8 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
         const AuthalicResult& a = run.authalic;
         j["seconds"] = {{"read", run.seconds_read},       {"initial", a.seconds_start},
                         {"factor", a.seconds_factor},     {"factor_wait", a.seconds_factor_wait},
-                        {"optimise", a.seconds_optimise}, {"total", seconds_total}};
+                        {"optimise", a.seconds_optimise}, {"gauss_newton", a.seconds_gauss_newton},
+                        {"total", seconds_total}};
         j["iterations"] = a.iterations;
         j["converged"] = a.converged;
         j["stop_reason"] = a.stop_reason;

@@ -209,9 +209,23 @@ void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
     // The progressive start never makes one.
     const int iterations = std::isfinite(e) ? options.max_iterations : 0;
     result.stop_reason = std::isfinite(e) ? "max_iterations" : "start_not_admitted";
+    const auto w = static_cast<std::size_t>(options.window);
+    const double nearly_authalic = 0.01 * 4.0 * std::numbers::pi;  // the stop test's area clause
     for (int it = 1; it <= iterations; ++it) {
+        if (use_gauss_newton && !gauss_newton && it == next_update && result.history.size() > w) {
+            // A Sobolev descent near its end (its energy falling by at most twice the tolerance
+            // over the window, with the area nearly preserved) is left to end: the first
+            // update costs a pattern, an analysis and a factorisation (0.3 s at 10k vertices),
+            // more than the few iterations it would save. It is asked again next iteration.
+            const double fall = result.history[result.history.size() - 1 - w].energy - e;
+            if (fall <= 2.0 * options.tolerance * std::abs(e) &&
+                energy.area_value(x) <= nearly_authalic) {
+                ++next_update;
+            }
+        }
         if (use_gauss_newton && it == next_update) {
             // A new metric: the pairs' P^-1 y were made with the old one.
+            const auto t_update = Clock::now();
             if (!gauss_newton) {
                 gauss_newton = std::make_unique<param_detail::GaussNewtonMetric>(
                     object, energy, options.shape_weight, function);
@@ -221,6 +235,7 @@ void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
                                         gauss_newton->solves_per_factorisation());
             pairs.clear();
             pg = precondition(g);
+            result.seconds_gauss_newton += seconds_since(t_update);
         }
         // Two-loop recursion with H0 = gamma P^-1.
         Vertices r = pg;
@@ -302,7 +317,6 @@ void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
         result.iterations = it;
         result.history.push_back({it, e, step});
         if (options.progress) options.progress({it, e});
-        const auto w = static_cast<std::size_t>(options.window);
         if (result.history.size() > w) {
             // Converged: the energy falls by less than the tolerance over the window, and,
             // under the Sobolev metric, the area is nearly preserved (mean log^2 ratio below

@@ -128,6 +128,9 @@ struct AuthalicResult {
     std::size_t folding_steps_refused = 0;
     std::size_t restarts = 0;      ///< L-BFGS memory dropped after a non-descent direction
     int gauss_newton_updates = 0;  ///< factorisations of the Gauss-Newton metric
+    /// Of seconds_optimise, the time spent making the Gauss-Newton metric (its analysis,
+    /// assemblies and factorisations).
+    double seconds_gauss_newton = 0.0;
     double seconds_start = 0.0, seconds_optimise = 0.0;
     /// The factorisation of the descent's metric. authalic_map makes it on a second thread while
     /// the start is built, so its seconds overlap seconds_start; seconds_factor_wait is the part
