@@ -21,22 +21,14 @@
 #include "cald/param/metrics.h"
 #include "cald/param/progressive_map.h"
 #include "cald/param/tutte_map.h"
+#include "support/banana.h"
 #include "support/hedgehog.h"
 #include "support/test_data.h"
 
 namespace cald {
 namespace {
 
-// An elongated, bent, asymmetric surface: a conformal map squeezes its ends.
-TriMesh banana(int subdivisions) {
-    TriMesh m = ellipsoid({4.0, 1.0, 0.8}, subdivisions);
-    for (Eigen::Index v = 0; v < m.V.rows(); ++v) {
-        const double x = m.V(v, 0);
-        m.V(v, 2) += 0.15 * x * x;
-        m.V(v, 1) += 0.05 * x * m.V(v, 2);
-    }
-    return m;
-}
+using test::banana;
 
 Vertices normalized(Vertices v) {
     normalize_rows(v);

@@ -16,6 +16,7 @@
 #include "cald/param/authalic_energy.h"
 #include "cald/param/gauss_newton_metric.h"
 #include "cald/param/progressive_map.h"
+#include "support/banana.h"
 #include "support/test_data.h"
 
 namespace cald {
@@ -23,16 +24,7 @@ namespace {
 
 using param_detail::GaussNewtonMetric;
 
-// An elongated, bent surface: a conformal map squeezes its ends, and the descent is long.
-TriMesh banana(int subdivisions) {
-    TriMesh m = ellipsoid({4.0, 1.0, 0.8}, subdivisions);
-    for (Eigen::Index v = 0; v < m.V.rows(); ++v) {
-        const double x = m.V(v, 0);
-        m.V(v, 2) += 0.15 * x * x;
-        m.V(v, 1) += 0.05 * x * m.V(v, 2);
-    }
-    return m;
-}
+using test::banana;
 
 /// d in the metric's tangent coordinates (two a vertex) for the tangent field u.
 Eigen::VectorXd coordinates(const GaussNewtonMetric& metric, const Vertices& u) {
@@ -120,9 +112,8 @@ TEST(GaussNewtonMetricTest, TheDescentWithItGoesLowerThanWithTheSobolevMetric) {
     const AuthalicResult a = authalic_map(mesh, sobolev);
     const AuthalicResult b = authalic_map(mesh, gauss_newton);
     EXPECT_EQ(a.gauss_newton_updates, 0);
-    // Updated at iteration 11 and then every 20 or more.
-    EXPECT_GE(b.gauss_newton_updates, 1);
-    EXPECT_LE(b.gauss_newton_updates, 3);
+    // Updated at iteration 11 (and not again: every 80 or more).
+    EXPECT_EQ(b.gauss_newton_updates, 1);
     ASSERT_EQ(a.iterations, 60);
     ASSERT_GT(b.iterations, 10);
     // The first 10 iterations are the same descent. Then, in at most as many iterations, the
@@ -140,6 +131,7 @@ TEST(GaussNewtonMetricTest, TheDescentWithItIsTheSameForOneAndTwoThreads) {
     const GenusZeroMesh mesh(banana(2));
     AuthalicOptions o;
     o.gauss_newton_after = 5;
+    o.gauss_newton_refresh = 20;  // updated at least twice: the refactorisation too
     o.max_iterations = 70;
     const int saved = omp_get_max_threads();
     omp_set_num_threads(1);
@@ -166,8 +158,8 @@ TEST(GaussNewtonMetricTest, OutOfRangeOptionsAreRefused) {
 
 TEST(GaussNewtonMetricRealDataTest, TheKnightsLongDescentIsShort) {
     CALD_REQUIRE_SHARED_DATA();
-    // Under the Sobolev metric alone the decimated knight took 2141 iterations (session 10's
-    // bench_map); with the Gauss-Newton metric after 80, 187.
+    // Under the Sobolev metric alone the decimated knight takes 2141 iterations to Ca 1.071
+    // (bench_map's Sobolev-only column); with the Gauss-Newton metric after 80, 197 to 1.081.
     const GenusZeroMesh mesh(
         read_mesh(*test::shared_data() / "meshes" / "knight_decimated_502v.off").mesh);
     const AuthalicResult r = authalic_map(mesh);
@@ -176,7 +168,7 @@ TEST(GaussNewtonMetricRealDataTest, TheKnightsLongDescentIsShort) {
     EXPECT_GT(r.gauss_newton_updates, 0);
     EXPECT_TRUE(r.certificate.bijective());
     EXPECT_EQ(r.final_metrics.flipped_triangles, 0u);
-    EXPECT_LT(r.final_metrics.area_distortion, 1.08);
+    EXPECT_LT(r.final_metrics.area_distortion, 1.09);
 }
 
 }  // namespace

@@ -322,7 +322,7 @@ void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
             // under the Sobolev metric, the area is nearly preserved (mean log^2 ratio below
             // 0.01, Ca about 1.1 or less), so that the slow opening of a squeezed limb is not
             // taken for the end (the Gauss-Newton metric follows the map, and opens limbs as
-            // fast as the rest: camel 2522 iterations with this clause, 330 without); or it
+            // fast as the rest: camel 2522 iterations with this clause, 300-400 without); or it
             // falls by less than 1e-6 of itself: a stall, whatever the map.
             const double before = result.history[result.history.size() - 1 - w].energy;
             const double fall = before - e;

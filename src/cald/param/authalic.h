@@ -13,7 +13,7 @@
 //    with three right-hand sides (P^-1 of the new gradient; the two-loop's P^-1 q and the scale of
 //    the initial inverse Hessian follow from the P^-1 y kept with each pair). A descent that has
 //    not ended after 80 iterations changes to the Gauss-Newton metric of gauss_newton_metric.h
-//    (on meshes up to 20k vertices), which follows the map and is refactored every 20 or more.
+//    (on meshes up to 20k vertices), which follows the map and is refactored every 80.
 // 3. Every trial step is retracted to the sphere and accepted only if the energy is finite (no
 //    face folds or comes near a great circle, and the faces cover the sphere once) and falls
 //    enough (Armijo); otherwise it is halved. So every iterate, and the result, carries the
@@ -69,18 +69,21 @@ struct AuthalicOptions {
     /// Weight of the mass matrix in the preconditioner L + delta M.
     double preconditioner_shift = 1.0;
     /// After this many iterations, the metric is the Gauss-Newton one of gauss_newton_metric.h,
-    /// updated every gauss_newton_refresh iterations or more (no more often than one
-    /// factorisation costs in solves), with the L-BFGS pairs dropped at each update; this on
-    /// meshes of at most gauss_newton_max_vertices vertices (0: the Sobolev metric throughout).
-    /// Before it, and on larger meshes, the Sobolev metric. Descents that end within
-    /// gauss_newton_after iterations (most meshes, which the start leaves close to the end) never
-    /// pay for its factorisations; the long ones, where limbs squeezed on the sphere open slowly,
-    /// take several times fewer iterations with it. On the 50 shared meshes up to 15k vertices:
-    /// 17,962 -> 6,395 iterations, 1.14x less time in all (dino 7.4x, knight 4.6x, camel 1.9x),
-    /// Ca and Cs lower on most; the 10-14k meshes whose factor fills in much (cortex, striatum)
-    /// were slower, by up to 2.3x.
+    /// updated every gauss_newton_refresh iterations, or less often where one factorisation
+    /// costs more solves than that, with the L-BFGS pairs dropped at each update; this on meshes
+    /// of at most gauss_newton_max_vertices vertices (0: the Sobolev metric throughout), and not
+    /// while a Sobolev descent is near its end (authalic.cpp). Before it, and on larger meshes,
+    /// the Sobolev metric. Descents that end within gauss_newton_after iterations (most meshes,
+    /// which the start leaves close to the end) never pay for its factorisations; the long
+    /// ones, where limbs squeezed on the sphere open slowly, take several times fewer
+    /// iterations. bench_map on the 50 shared meshes up to 15k vertices, against the Sobolev
+    /// metric throughout: 28.12 -> 21.08 s, 17,962 -> 7,023 iterations; faster on 24 of 50
+    /// (dino 8.3x, knight 5.6x, camel 2.8x), slower by up to 1.7x on some (the 13k striatum,
+    /// whose factor fills in much); Ca and Cs no worse on 47, and on the other three (camel,
+    /// dino, knight) Ca up by 0.01. Updating every 20 instead of 80 gave 1.18x instead of 1.33x,
+    /// and those three their Sobolev Ca; after 30 or 150 instead of 80, less gain.
     int gauss_newton_after = 80;
-    int gauss_newton_refresh = 20;
+    int gauss_newton_refresh = 80;
     long gauss_newton_max_vertices = 20000;
     AuthalicStart start_method = AuthalicStart::progressive;
     TutteMapOptions start;

@@ -1,7 +1,8 @@
 #pragma once
 // The Gauss-Newton metric of the authalic descent (authalic.h): the energy's Hessian at the
 // current map with its indefinite parts left out, in each point's tangent plane (two coordinates
-// a vertex), refactored every few iterations on one symbolic analysis.
+// a vertex), refactored as the map moves (every 80 iterations by default) on one symbolic
+// analysis.
 //
 // For a face with object area A, sphere area omega and chord area S (authalic_energy.h):
 //
@@ -68,9 +69,9 @@ class GaussNewtonMetric {
 
     /// How many solves (of one right-hand side) cost as much as one factorisation, from the
     /// analysis' counts: about fl / (4 nnz(L)), a solve making two passes over the factor with a
-    /// multiply and an add per entry. The descent updates the metric no more often than this,
-    /// so that the factorisations take at most about half its time: 20 on the elephant (6k
-    /// vertices, limbs: little fill), 66 on a 10k cortex (much fill).
+    /// multiply and an add per entry: 20 on the elephant (6k vertices, limbs: little fill), 66
+    /// on a 10k cortex (much fill). The descent updates the metric no more often than this, so
+    /// that the factorisations take at most about half of its time where they fill in most.
     [[nodiscard]] int solves_per_factorisation() const;
 
     /// Updates made (factorisations).
