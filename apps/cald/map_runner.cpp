@@ -180,6 +180,7 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
                             {"degree", a.certificate.degree},
                             {"total_area", a.certificate.total_area}};
         j["gauss_newton_updates"] = a.gauss_newton_updates;
+        if (!a.gauss_newton_refused.empty()) j["gauss_newton_refused"] = a.gauss_newton_refused;
         j["guards"] = {{"folding_steps_refused", a.folding_steps_refused},
                        {"restarts", a.restarts},
                        {"start_faces_untangled", a.start_untangled_faces}};

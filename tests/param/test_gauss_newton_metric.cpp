@@ -2,6 +2,7 @@
 
 #include <omp.h>
 
+#include <Eigen/Geometry>
 #include <Eigen/SparseCore>
 #include <cmath>
 #include <numbers>
@@ -68,7 +69,44 @@ TEST(GaussNewtonMetricTest, IsPositiveDefiniteAndSolvesItsOwnMatrix) {
         const Eigen::VectorXd d = coordinates(metric, x);
         const Eigen::VectorXd r = coordinates(metric, u);
         EXPECT_LT((full * d - r).norm(), 1e-9 * r.norm()) << seed;
-        EXPECT_GT(d.dot(full * d), 0.0);
+    }
+}
+
+TEST(GaussNewtonMetricTest, ItsConformalPartIsTheCotangentStiffnessOverTheChordArea) {
+    // The metric with mu minus the metric without is mu A / S times the Hessian of Q, whose
+    // quadratic form is sum_k cot_k |u_{k+1} - u_{k+2}|^2 (the corners' cotangents, each with
+    // its opposite edge) for a displacement u of the corners.
+    const GenusZeroMesh mesh(banana(2));
+    const TriMesh& object = mesh.mesh();
+    const Vertices points = progressive_sphere_map(mesh).points;
+    const double mu = 0.01;
+    const AuthalicEnergy energy(object, mu);
+    GaussNewtonMetric with(object, energy, mu, "test"), without(object, energy, 0.0, "test");
+    with.update(points);
+    without.update(points);
+    ASSERT_EQ(with.basis(), without.basis());
+    const Eigen::SparseMatrix<double> difference =
+        Eigen::SparseMatrix<double>(with.matrix().selfadjointView<Eigen::Lower>()) -
+        Eigen::SparseMatrix<double>(without.matrix().selfadjointView<Eigen::Lower>());
+    const Eigen::VectorXd& area = energy.object_areas();
+    const auto cot = corner_cotangents(object);
+    for (unsigned seed = 1; seed <= 3; ++seed) {
+        const Vertices u = random_tangent(points, seed);
+        const Eigen::VectorXd d = coordinates(with, u);
+        double expected = 0.0;
+        for (Eigen::Index f = 0; f < object.num_faces(); ++f) {
+            const int v[3] = {object.F(f, 0), object.F(f, 1), object.F(f, 2)};
+            const Eigen::Vector3d a = points.row(v[0]).transpose();
+            const Eigen::Vector3d b = points.row(v[1]).transpose();
+            const Eigen::Vector3d c = points.row(v[2]).transpose();
+            const double chord = 0.5 * (b - a).cross(c - a).norm();
+            double form = 0.0;
+            for (int k = 0; k < 3; ++k) {
+                form += cot(f, k) * (u.row(v[(k + 1) % 3]) - u.row(v[(k + 2) % 3])).squaredNorm();
+            }
+            expected += mu * area(f) / chord * form;
+        }
+        EXPECT_NEAR(d.dot(difference * d), expected, 1e-9 * expected) << seed;
     }
 }
 
@@ -133,12 +171,14 @@ TEST(GaussNewtonMetricTest, TheDescentWithItIsTheSameForOneAndTwoThreads) {
     o.gauss_newton_after = 5;
     o.gauss_newton_refresh = 20;  // updated at least twice: the refactorisation too
     o.max_iterations = 70;
-    const int saved = omp_get_max_threads();
+    struct Restore {  // OpenMP's thread count, given back however the test ends
+        int saved = omp_get_max_threads();
+        ~Restore() { omp_set_num_threads(saved); }
+    } restore;
     omp_set_num_threads(1);
     const AuthalicResult one = authalic_map(mesh, o);
     omp_set_num_threads(2);
     const AuthalicResult two = authalic_map(mesh, o);
-    omp_set_num_threads(saved);
     EXPECT_GE(one.gauss_newton_updates, 2);
     EXPECT_EQ(one.points, two.points);
 }

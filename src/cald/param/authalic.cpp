@@ -188,8 +188,11 @@ void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
     // made when the descent gets there (on a thread beside the start, its analysis slowed the
     // start of the many descents that end before).
     std::unique_ptr<param_detail::GaussNewtonMetric> gauss_newton;
-    const bool use_gauss_newton = uses_gauss_newton(object, options);
-    int next_update = options.gauss_newton_after + 1;
+    bool use_gauss_newton = uses_gauss_newton(object, options);
+    // Iteration of the next update (long: gauss_newton_after and the refresh may be INT_MAX),
+    // and of the first, from which the stop test's window holds only Gauss-Newton iterations.
+    long long next_update = static_cast<long long>(options.gauss_newton_after) + 1;
+    long long first_update = 0;
     const auto precondition = [&](const Vertices& v) -> Vertices {
         if (gauss_newton) return gauss_newton->solve(v);
         return metric.solve(v);
@@ -226,13 +229,24 @@ void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
         if (use_gauss_newton && it == next_update) {
             // A new metric: the pairs' P^-1 y were made with the old one.
             const auto t_update = Clock::now();
-            if (!gauss_newton) {
-                gauss_newton = std::make_unique<param_detail::GaussNewtonMetric>(
-                    object, energy, options.shape_weight, function);
+            try {
+                if (!gauss_newton) {
+                    gauss_newton = std::make_unique<param_detail::GaussNewtonMetric>(
+                        object, energy, options.shape_weight, function);
+                    first_update = it;
+                }
+                gauss_newton->update(x);
+                next_update =
+                    it + static_cast<long long>(std::max(options.gauss_newton_refresh,
+                                                         gauss_newton->solves_per_factorisation()));
+            } catch (const NumericalError& error) {
+                // Not definite (rounding, on faces squeezed far below their object area), or
+                // too large: the descent goes on with the Sobolev metric, which is definite by
+                // construction, and the result says why.
+                gauss_newton.reset();
+                use_gauss_newton = false;
+                result.gauss_newton_refused = error.what();
             }
-            gauss_newton->update(x);
-            next_update = it + std::max(options.gauss_newton_refresh,
-                                        gauss_newton->solves_per_factorisation());
             pairs.clear();
             pg = precondition(g);
             result.seconds_gauss_newton += seconds_since(t_update);
@@ -319,17 +333,19 @@ void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
         if (options.progress) options.progress({it, e});
         if (result.history.size() > w) {
             // Converged: the energy falls by less than the tolerance over the window, and,
-            // under the Sobolev metric, the area is nearly preserved (mean log^2 ratio below
-            // 0.01, Ca about 1.1 or less), so that the slow opening of a squeezed limb is not
-            // taken for the end (the Gauss-Newton metric follows the map, and opens limbs as
-            // fast as the rest: camel 2522 iterations with this clause, 300-400 without); or it
-            // falls by less than 1e-6 of itself: a stall, whatever the map.
+            // unless the whole window ran under the Gauss-Newton metric, the area is nearly
+            // preserved (mean log^2 ratio below 0.01, Ca about 1.1 or less), so that the slow
+            // opening of a squeezed limb under the Sobolev metric is not taken for the end (the
+            // Gauss-Newton metric follows the map, and opens limbs as fast as the rest: camel
+            // 2522 iterations with this clause, 300-400 without); or it falls by less than 1e-6
+            // of itself: a stall, whatever the map.
             const double before = result.history[result.history.size() - 1 - w].energy;
             const double fall = before - e;
             const bool stall = fall <= 1e-6 * std::abs(e);
-            if (stall ||
-                (fall <= options.tolerance * std::abs(e) &&
-                 (gauss_newton || energy.area_value(x) <= 0.01 * 4.0 * std::numbers::pi))) {
+            const bool window_gauss_newton =
+                gauss_newton && it - first_update >= static_cast<long long>(w);
+            if (stall || (fall <= options.tolerance * std::abs(e) &&
+                          (window_gauss_newton || energy.area_value(x) <= nearly_authalic))) {
                 result.converged = true;
                 result.stop_reason = stall ? "stall" : "tolerance";
                 break;

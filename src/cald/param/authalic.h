@@ -13,7 +13,8 @@
 //    with three right-hand sides (P^-1 of the new gradient; the two-loop's P^-1 q and the scale of
 //    the initial inverse Hessian follow from the P^-1 y kept with each pair). A descent that has
 //    not ended after 80 iterations changes to the Gauss-Newton metric of gauss_newton_metric.h
-//    (on meshes up to 20k vertices), which follows the map and is refactored every 80.
+//    (on meshes up to 20k vertices), which follows the map and is refactored every 80
+//    iterations or more.
 // 3. Every trial step is retracted to the sphere and accepted only if the energy is finite (no
 //    face folds or comes near a great circle, and the faces cover the sphere once) and falls
 //    enough (Armijo); otherwise it is halved. So every iterate, and the result, carries the
@@ -57,10 +58,11 @@ struct AuthalicOptions {
     double shape_weight = 0.01;
     int max_iterations = 5000;
     /// Stop when the energy has fallen by less than this fraction over `window` iterations and
-    /// the area is nearly preserved (mean log^2 area ratio below 0.01); a fall below 1e-6 of
-    /// the energy stops the descent in any case. On the 50 shared meshes up to 15k vertices,
-    /// 1e-3 instead takes 39% more iterations (22,993 against 16,560) for a median 0.18%
-    /// lower Cs (at most 6.6%, cheburashka) and Ca lower by a median 0.001 (at most 0.008).
+    /// the area is nearly preserved (mean log^2 area ratio below 0.01; the second condition is
+    /// dropped once the whole window ran under the Gauss-Newton metric); a fall below 1e-6 of
+    /// the energy stops the descent in any case. (Measured in session 8, with the Sobolev metric
+    /// throughout: on the 50 shared meshes up to 15k vertices, 1e-3 instead took 39% more
+    /// iterations for a median 0.18% lower Cs and Ca lower by a median 0.001.)
     double tolerance = 3e-3;
     int window = 10;
     int memory = 8;  ///< L-BFGS pairs kept
@@ -78,7 +80,7 @@ struct AuthalicOptions {
     /// ones, where limbs squeezed on the sphere open slowly, take several times fewer
     /// iterations. bench_map on the 50 shared meshes up to 15k vertices, against the Sobolev
     /// metric throughout: 28.12 -> 21.08 s, 17,962 -> 7,023 iterations; faster on 24 of 50
-    /// (dino 8.3x, knight 5.6x, camel 2.8x), slower by up to 1.7x on some (the 13k striatum,
+    /// (dino 8.3x, knight 5.4x, camel 2.8x), slower by up to 1.7x on some (the 13k striatum,
     /// whose factor fills in much); Ca and Cs no worse on 47, and on the other three (camel,
     /// dino, knight) Ca up by 0.01. Updating every 20 instead of 80 gave 1.18x instead of 1.33x,
     /// and those three their Sobolev Ca; after 30 or 150 instead of 80, less gain.
@@ -131,6 +133,9 @@ struct AuthalicResult {
     std::size_t folding_steps_refused = 0;
     std::size_t restarts = 0;      ///< L-BFGS memory dropped after a non-descent direction
     int gauss_newton_updates = 0;  ///< factorisations of the Gauss-Newton metric
+    /// Empty, or why the Gauss-Newton metric could not be made (not positive definite, or the
+    /// mesh too large for it), after which the descent went on with the Sobolev metric.
+    std::string gauss_newton_refused;
     /// Of seconds_optimise, the time spent making the Gauss-Newton metric (its analysis,
     /// assemblies and factorisations).
     double seconds_gauss_newton = 0.0;

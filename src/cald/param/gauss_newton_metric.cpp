@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <utility>
 
@@ -45,6 +46,11 @@ GaussNewtonMetric::GaussNewtonMetric(const TriMesh& object, const AuthalicEnergy
       cot_(corner_cotangents(object)),
       shape_weight_(shape_weight),
       function_(function) {
+    // The pattern's indices are int (CHOLMOD's int interface, and face * 21 + entry).
+    if (faces_.rows() > std::numeric_limits<int>::max() / kEntries) {
+        throw NumericalError(function_ + ": the mesh's " + std::to_string(faces_.rows()) +
+                             " faces are too many for the Gauss-Newton metric");
+    }
     const auto n = static_cast<int>(object.num_vertices());
     const auto nf = static_cast<int>(faces_.rows());
     std::vector<Eigen::Triplet<double>> t;
@@ -99,21 +105,25 @@ GaussNewtonMetric::GaussNewtonMetric(const TriMesh& object, const AuthalicEnergy
                                                SparseCholesky::AnalyseOnly{});
     if (!factor_->analysed()) {
         throw NumericalError(function_ + ": the Gauss-Newton metric of the " + std::to_string(n) +
-                             "-vertex mesh could not be analysed (out of memory?)");
+                             "-vertex mesh could not be analysed (out of memory, or too large for "
+                             "CHOLMOD's int interface)");
     }
     basis_.resize(n, 6);
 }
 
 void GaussNewtonMetric::update(const Vertices& points) {
     const Eigen::Index n = points.rows(), nf = faces_.rows();
+    // The new basis is kept apart until the factorisation succeeds: a failed update leaves no
+    // factor (solve() throws) rather than a factor of one basis read in another.
+    Eigen::Matrix<double, Eigen::Dynamic, 6> basis(n, 6);
 #pragma omp parallel for schedule(static)
     for (Eigen::Index i = 0; i < n; ++i) {
         const Eigen::Vector3d p = points.row(i).transpose();
         Eigen::Index k = 0;
         p.cwiseAbs().minCoeff(&k);
         const Eigen::Vector3d e1 = p.cross(Eigen::Vector3d::Unit(k)).normalized();
-        basis_.block<1, 3>(i, 0) = e1.transpose();
-        basis_.block<1, 3>(i, 3) = p.cross(e1).transpose();
+        basis.block<1, 3>(i, 0) = e1.transpose();
+        basis.block<1, 3>(i, 3) = p.cross(e1).transpose();
     }
     Eigen::Matrix<double, Eigen::Dynamic, kEntries> entries(nf, kEntries);
     const double mu = shape_weight_;
@@ -146,8 +156,8 @@ void GaussNewtonMetric::update(const Vertices& points) {
         Eigen::Matrix<double, 3, 2> tangent[3];
         Eigen::Matrix<double, 6, 1> j;
         for (int k = 0; k < 3; ++k) {
-            tangent[k].col(0) = basis_.block<1, 3>(v[k], 0).transpose();
-            tangent[k].col(1) = basis_.block<1, 3>(v[k], 3).transpose();
+            tangent[k].col(0) = basis.block<1, 3>(v[k], 0).transpose();
+            tangent[k].col(1) = basis.block<1, 3>(v[k], 3).transpose();
             j.segment<2>(2 * k) = tangent[k].transpose() * d_omega[k];
         }
         // The cotangent stiffness: Q = 1/2 (cot_0 |c - b|^2 + cot_1 |c - a|^2 + cot_2 |b - a|^2).
@@ -178,11 +188,12 @@ void GaussNewtonMetric::update(const Vertices& points) {
         }
         value[k] = sum;
     }
-    ++updates_;
     if (!factor_->factor(matrix_)) {
         throw NumericalError(function_ + ": the Gauss-Newton metric of the " + std::to_string(n) +
-                             "-vertex map could not be factored");
+                             "-vertex map is not positive definite");
     }
+    basis_ = std::move(basis);
+    ++updates_;
 }
 
 int GaussNewtonMetric::solves_per_factorisation() const {

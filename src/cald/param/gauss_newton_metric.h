@@ -1,8 +1,8 @@
 #pragma once
 // The Gauss-Newton metric of the authalic descent (authalic.h): the energy's Hessian at the
 // current map with its indefinite parts left out, in each point's tangent plane (two coordinates
-// a vertex), refactored as the map moves (every 80 iterations by default) on one symbolic
-// analysis.
+// a vertex), refactored as the map moves (every 80 iterations or more, authalic.h) on one
+// symbolic analysis.
 //
 // For a face with object area A, sphere area omega and chord area S (authalic_energy.h):
 //
@@ -44,16 +44,18 @@ class GaussNewtonMetric {
     /// below the face terms (about 1 an object area), enough to keep the factor definite.
     static constexpr double kMassShift = 1e-4;
 
-    /// The pattern (two rows a vertex, coupled along the edges) and its analysis: it depends on
-    /// the object alone, so authalic_map makes it beside the start.
-    /// \throw NumericalError (naming `function`) if the analysis fails (out of memory)
+    /// The pattern (two rows a vertex, coupled along the edges) and its analysis (they depend
+    /// on the object alone).
+    /// \throw NumericalError (naming `function`) if the mesh has too many faces for int
+    /// indices, or the analysis fails (out of memory)
     GaussNewtonMetric(const TriMesh& object, const AuthalicEnergy& energy, double shape_weight,
                       const std::string& function);
 
     /// Assembles the metric at `points` (unit vectors, one per vertex, a map the energy admits)
     /// and factors it. The same bits for any thread count.
     /// \throw NumericalError (naming the function given to the constructor) if it is not
-    /// positive definite
+    /// positive definite (then solve() throws until an update succeeds), or a face of `points`
+    /// has no positive area (an internal error: the descent only takes maps the energy admits)
     void update(const Vertices& points);
 
     /// P^-1 v: v's rows taken into the tangent bases of the points of the last update, solved,
@@ -74,7 +76,7 @@ class GaussNewtonMetric {
     /// that the factorisations take at most about half of its time where they fill in most.
     [[nodiscard]] int solves_per_factorisation() const;
 
-    /// Updates made (factorisations).
+    /// Updates that succeeded (factorisations).
     [[nodiscard]] int updates() const { return updates_; }
 
   private:

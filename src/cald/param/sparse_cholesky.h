@@ -1,7 +1,8 @@
 #pragma once
-// One sparse Cholesky factorization of a symmetric positive definite matrix, solved with many
+// A sparse Cholesky factorization of a symmetric positive definite matrix, solved with many
 // times: the harmonic and Tutte systems (harmonic.h) and the Sobolev metric of the authalic
-// descent (authalic.h).
+// descent (authalic.h); or one analysis refactored with new values of the same pattern, for the
+// Gauss-Newton metric (gauss_newton_metric.h).
 //
 // Based on: Chen, Davis, Hager & Rajamanickam 2008 (CHOLMOD), through Eigen's wrapper.
 //
