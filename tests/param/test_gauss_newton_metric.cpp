@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <string>
 
 #include "cald/core/errors.h"
 #include "cald/core/genus_zero_mesh.h"
@@ -50,10 +51,16 @@ Vertices random_tangent(const Vertices& points, unsigned seed) {
     return u;
 }
 
+/// The banana at 2 subdivisions, its progressive start, and its energy (mu = 0.01).
+struct BananaMap {
+    GenusZeroMesh mesh{banana(2)};
+    Vertices start = progressive_sphere_map(mesh).points;
+    AuthalicEnergy energy{mesh.mesh(), 0.01};
+};
+
 TEST(GaussNewtonMetricTest, IsPositiveDefiniteAndSolvesItsOwnMatrix) {
-    const GenusZeroMesh mesh(banana(2));
-    const Vertices start = progressive_sphere_map(mesh).points;
-    const AuthalicEnergy energy(mesh.mesh(), 0.01);
+    const BananaMap banana_map;
+    const auto& [mesh, start, energy] = banana_map;
     GaussNewtonMetric metric(mesh.mesh(), energy, 0.01, "test");
     metric.update(start);
     EXPECT_EQ(metric.updates(), 1);
@@ -76,11 +83,10 @@ TEST(GaussNewtonMetricTest, ItsConformalPartIsTheCotangentStiffnessOverTheChordA
     // The metric with mu minus the metric without is mu A / S times the Hessian of Q, whose
     // quadratic form is sum_k cot_k |u_{k+1} - u_{k+2}|^2 (the corners' cotangents, each with
     // its opposite edge) for a displacement u of the corners.
-    const GenusZeroMesh mesh(banana(2));
+    const BananaMap banana_map;
+    const auto& [mesh, points, energy] = banana_map;
     const TriMesh& object = mesh.mesh();
-    const Vertices points = progressive_sphere_map(mesh).points;
-    const double mu = 0.01;
-    const AuthalicEnergy energy(object, mu);
+    const double mu = 0.01;  // the energy's
     GaussNewtonMetric with(object, energy, mu, "test"), without(object, energy, 0.0, "test");
     with.update(points);
     without.update(points);
@@ -108,6 +114,31 @@ TEST(GaussNewtonMetricTest, ItsConformalPartIsTheCotangentStiffnessOverTheChordA
         }
         EXPECT_NEAR(d.dot(difference * d), expected, 1e-9 * expected) << seed;
     }
+}
+
+TEST(GaussNewtonMetricTest, AFoldedMapIsRefusedByNameAndTheLastMetricIsKept) {
+    const BananaMap banana_map;
+    const auto& [mesh, start, energy] = banana_map;
+    GaussNewtonMetric metric(mesh.mesh(), energy, 0.01, "test_function");
+    metric.update(start);
+    const Vertices u = random_tangent(start, 7);
+    const Vertices before = metric.solve(u);
+    Vertices mirrored = start;
+    mirrored.col(0) = -mirrored.col(0);  // every face turned over
+    try {
+        metric.update(mirrored);
+        FAIL() << "a folded map was taken";
+    } catch (const NumericalError& e) {
+        const std::string message = e.what();
+        EXPECT_NE(message.find("test_function"), std::string::npos) << message;
+        EXPECT_NE(
+            message.find(std::to_string(mesh.mesh().num_faces()) + " faces with no positive area"),
+            std::string::npos)
+            << message;
+    }
+    // Nothing half-done: the metric of the last good update, in its own basis.
+    EXPECT_EQ(metric.updates(), 1);
+    EXPECT_EQ(metric.solve(u), before);
 }
 
 TEST(GaussNewtonMetricTest, IsTheEnergysHessianWhereEveryFaceKeepsItsArea) {

@@ -23,6 +23,15 @@ namespace cald::param_detail {
 inline constexpr double kMinChordPlaneDistance = 1e-9;
 inline constexpr double kBarrierPlaneDistance = 0.05;
 
+/// The derivative of the solid angle of the unit corners (p, q, r) in p, with det = p . (q x r),
+/// denom = 1 + p . q + q . r + r . p and scale = 2 / (det^2 + denom^2): tan(omega / 2) =
+/// det / denom, d det / d p = q x r and d denom / d p = q + r. The other corners' follow
+/// cyclically: (q; r, p) and (r; p, q).
+inline Eigen::Vector3d solid_angle_derivative(const Eigen::Vector3d& q, const Eigen::Vector3d& r,
+                                              double det, double denom, double scale) {
+    return scale * (denom * q.cross(r) - det * (q + r));
+}
+
 /// (A + omega) / 2 log^2(omega / A) + mu A (Q / S - 2) + A max(0, h0 / h - 1)^2, with h = det / |n|
 /// and h0 = kBarrierPlaneDistance (above), for the spherical triangle (a, b, c),
 /// whose object triangle has area `area` (scaled to total 4 pi) and corner cotangents `cot` at
@@ -73,7 +82,7 @@ inline double face_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
         const double d_plane =
             excess > 0.0 ? -2.0 * A * excess * kBarrierPlaneDistance / (plane * plane) : 0.0;
         const double inv = 1.0 / norm_n;
-        const Eigen::Vector3d ga = scale * (denom * b.cross(c) - det * (b + c));
+        const Eigen::Vector3d ga = solid_angle_derivative(b, c, det, denom, scale);
         const Eigen::Vector3d sa = 0.5 * nhat.cross(bc);
         const Eigen::Vector3d qa = -cot[1] * ac - cot[2] * ab;
         gradient[0] = d_omega * ga + d_mips * (qa - mips * sa);
@@ -81,8 +90,8 @@ inline double face_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
         // cyclically).
         if (excess > 0.0) gradient[0] += d_plane * inv * (b.cross(c) - 2.0 * plane * sa);
         if constexpr (Corners == 3) {
-            const Eigen::Vector3d gb = scale * (denom * c.cross(a) - det * (a + c));
-            const Eigen::Vector3d gc = scale * (denom * a.cross(b) - det * (a + b));
+            const Eigen::Vector3d gb = solid_angle_derivative(c, a, det, denom, scale);
+            const Eigen::Vector3d gc = solid_angle_derivative(a, b, det, denom, scale);
             const Eigen::Vector3d sb = 0.5 * nhat.cross(-ac);
             const Eigen::Vector3d sc = 0.5 * nhat.cross(ab);
             const Eigen::Vector3d qb = cot[2] * ab - cot[0] * bc;

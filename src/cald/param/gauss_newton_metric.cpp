@@ -13,6 +13,7 @@
 #include "cald/core/errors.h"
 #include "cald/core/geometry.h"
 #include "cald/core/sphere.h"
+#include "cald/param/authalic_face.h"
 
 namespace cald::param_detail {
 namespace {
@@ -144,12 +145,10 @@ void GaussNewtonMetric::update(const Vertices& points) {
             ++bad;
             continue;
         }
-        // d omega / d a = 2 (denom b x c - det (b + c)) / (det^2 + denom^2), and cyclically
-        // (authalic_face.h).
         const double scale = 2.0 / (det * det + denom * denom);
-        const Eigen::Vector3d d_omega[3] = {scale * (denom * b.cross(c) - det * (b + c)),
-                                            scale * (denom * c.cross(a) - det * (a + c)),
-                                            scale * (denom * a.cross(b) - det * (a + b))};
+        const Eigen::Vector3d d_omega[3] = {solid_angle_derivative(b, c, det, denom, scale),
+                                            solid_angle_derivative(c, a, det, denom, scale),
+                                            solid_angle_derivative(a, b, det, denom, scale)};
         const double log_ratio = std::log(omega / A);
         const double curvature = std::max(
             0.0, 2.0 * log_ratio / omega + (A + omega) * (1.0 - log_ratio) / (omega * omega));
