@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <iterator>
 #include <string>
 
@@ -43,6 +44,12 @@ inline Outcome run_cald(const std::string& args) {
     run.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     run.out = slurp(dir / "out");
     run.err = slurp(dir / "err");
+    if (run.code >= 128) {
+        // A crash (a signal, or a sanitizer's abort) is never an expected outcome: its stderr
+        // goes to the test's log whatever the test then checks, so the cause is on record.
+        std::cerr << "cald " << args << "\n  died with code " << run.code << "; its stderr:\n"
+                  << run.err << std::endl;
+    }
     return run;
 }
 
