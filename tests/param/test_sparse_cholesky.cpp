@@ -2,8 +2,10 @@
 
 #include <dlfcn.h>
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <Eigen/SparseCholesky>
+#include <cmath>
 #include <thread>
 #include <vector>
 
@@ -26,6 +28,21 @@ Eigen::MatrixXd right_hand_sides(Eigen::Index n) {
     return b;
 }
 
+using Numeric = SparseCholesky::Numeric;
+
+/// A dense symmetric positive definite matrix of n rows: 2n/3 flops per factor entry.
+Eigen::SparseMatrix<double> dense_matrix(int n) {
+    std::vector<Eigen::Triplet<double>> t;
+    for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) {
+            t.emplace_back(i, j, i == j ? 2.0 * n : 1.0 / (1.0 + std::abs(i - j)));
+        }
+    }
+    Eigen::SparseMatrix<double> A(n, n);
+    A.setFromTriplets(t.begin(), t.end());
+    return A;
+}
+
 TEST(SparseCholesky, SolvesAsEigensOwnFactorisationDoes) {
     const Eigen::SparseMatrix<double> A = laplacian_plus_mass(3);
     const Eigen::MatrixXd b = right_hand_sides(A.rows());
@@ -33,17 +50,88 @@ TEST(SparseCholesky, SolvesAsEigensOwnFactorisationDoes) {
     const Eigen::MatrixXd expected = reference.solve(b);
     for (auto ordering :
          {SparseCholesky::Ordering::automatic, SparseCholesky::Ordering::nested_dissection}) {
-        const SparseCholesky solver(A, ordering);
-        ASSERT_TRUE(solver.ok());
-        const Eigen::MatrixXd x = solver.solve(b);
-        EXPECT_LT((x - expected).cwiseAbs().maxCoeff(), 1e-9 * expected.cwiseAbs().maxCoeff());
-        EXPECT_LT((A * x - b).cwiseAbs().maxCoeff(), 1e-9);
-        // Its lower triangle alone is all it reads (sobolev_metric.cpp assembles only that).
-        const Eigen::SparseMatrix<double> lower = A.triangularView<Eigen::Lower>();
-        const SparseCholesky from_lower(lower, ordering);
-        ASSERT_TRUE(from_lower.ok());
-        EXPECT_LT((from_lower.solve(b) - x).cwiseAbs().maxCoeff(), 1e-12 * x.cwiseAbs().maxCoeff());
+        for (auto numeric : {Numeric::supernodal, Numeric::simplicial}) {
+            SCOPED_TRACE(numeric == Numeric::supernodal ? "supernodal" : "simplicial");
+            const SparseCholesky solver(A, ordering, numeric);
+            ASSERT_TRUE(solver.ok());
+            EXPECT_EQ(solver.supernodal(), numeric == Numeric::supernodal);
+            const Eigen::MatrixXd x = solver.solve(b);
+            EXPECT_LT((x - expected).cwiseAbs().maxCoeff(), 1e-9 * expected.cwiseAbs().maxCoeff());
+            EXPECT_LT((A * x - b).cwiseAbs().maxCoeff(), 1e-9);
+            // Its lower triangle alone is all it reads (sobolev_metric.cpp assembles only that).
+            const Eigen::SparseMatrix<double> lower = A.triangularView<Eigen::Lower>();
+            const SparseCholesky from_lower(lower, ordering, numeric);
+            ASSERT_TRUE(from_lower.ok());
+            EXPECT_LT((from_lower.solve(b) - x).cwiseAbs().maxCoeff(),
+                      1e-12 * x.cwiseAbs().maxCoeff());
+        }
     }
+}
+
+TEST(SparseCholesky, ChoosesTheSupernodalFormWhereTheFactorIsDense) {
+    // 642 vertices: about 20 flops a factor entry, simplicial. Dense, 400 rows: about 267.
+    const Eigen::SparseMatrix<double> sparse = laplacian_plus_mass(3);
+    const SparseCholesky a(sparse);
+    ASSERT_TRUE(a.ok());
+    EXPECT_FALSE(a.supernodal()) << a.factor_flops() / a.factor_entries() << " flops an entry";
+    const Eigen::SparseMatrix<double> dense = dense_matrix(400);
+    const SparseCholesky b(dense);
+    ASSERT_TRUE(b.ok());
+    EXPECT_TRUE(b.supernodal()) << b.factor_flops() / b.factor_entries() << " flops an entry";
+    const Eigen::MatrixXd rhs = right_hand_sides(dense.rows());
+    EXPECT_LT((dense * b.solve(rhs) - rhs).cwiseAbs().maxCoeff(), 1e-10);
+    // The simplicial form of the dense matrix solves it too.
+    const SparseCholesky c(dense, SparseCholesky::Ordering::automatic, Numeric::simplicial);
+    ASSERT_TRUE(c.ok());
+    EXPECT_LT((dense * c.solve(rhs) - rhs).cwiseAbs().maxCoeff(), 1e-10);
+}
+
+TEST(SparseCholesky, RefactorsNewValuesInEitherForm) {
+    // The Gauss-Newton metric's use: one analysis, values that change.
+    const Eigen::SparseMatrix<double> A = laplacian_plus_mass(4);
+    Eigen::SparseMatrix<double> B = A;
+    for (int k = 0; k < B.outerSize(); ++k) {
+        for (Eigen::SparseMatrix<double>::InnerIterator it(B, k); it; ++it) {
+            if (it.row() == it.col()) it.valueRef() *= 1.5;
+        }
+    }
+    const Eigen::MatrixXd b = right_hand_sides(A.rows());
+    for (auto numeric : {Numeric::supernodal, Numeric::simplicial}) {
+        SparseCholesky solver(A, SparseCholesky::Ordering::automatic, SparseCholesky::AnalyseOnly{},
+                              numeric);
+        EXPECT_FALSE(solver.ok());
+        ASSERT_TRUE(solver.factor(A));
+        EXPECT_LT((A * solver.solve(b) - b).cwiseAbs().maxCoeff(), 1e-9);
+        ASSERT_TRUE(solver.factor(B));
+        EXPECT_LT((B * solver.solve(b) - b).cwiseAbs().maxCoeff(), 1e-9);
+    }
+}
+
+TEST(SparseCholesky, SimplicialFormRefusesAnotherPattern) {
+    const Eigen::SparseMatrix<double> A = laplacian_plus_mass(2);
+    SparseCholesky solver(A, SparseCholesky::Ordering::automatic, Numeric::simplicial);
+    ASSERT_TRUE(solver.ok());
+    Eigen::SparseMatrix<double> other = A;
+    other.coeffRef(A.rows() - 1, 0) = 1e-3;  // an entry the analysis did not see
+    other.coeffRef(0, A.rows() - 1) = 1e-3;
+    EXPECT_FALSE(solver.factor(other));
+    EXPECT_FALSE(solver.ok());
+    EXPECT_THROW((void)solver.solve(right_hand_sides(A.rows())), NumericalError);
+}
+
+TEST(SparseCholesky, SimplicialFormGivesTheSameBitsForOneAndTwoThreads) {
+    const Eigen::SparseMatrix<double> A = laplacian_plus_mass(5);
+    const Eigen::MatrixXd b = right_hand_sides(A.rows());
+    const SparseCholesky solver(A, SparseCholesky::Ordering::automatic, Numeric::simplicial);
+    ASSERT_TRUE(solver.ok());
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(1);
+    const Eigen::MatrixXd one = solver.solve(b);
+    omp_set_num_threads(2);
+    const Eigen::MatrixXd two = solver.solve(b);
+    omp_set_num_threads(saved);
+    EXPECT_TRUE(one == two);
+    EXPECT_LT((A * one - b).cwiseAbs().maxCoeff(), 1e-9);
 }
 
 TEST(SparseCholesky, SolvesATinySystem) {
@@ -63,9 +151,11 @@ TEST(SparseCholesky, SolvesATinySystem) {
 TEST(SparseCholesky, RefusesAMatrixThatIsNotPositiveDefinite) {
     Eigen::SparseMatrix<double> A = laplacian_plus_mass(1);
     A.coeffRef(5, 5) = -1.0;
-    const SparseCholesky solver(A, SparseCholesky::Ordering::automatic);
-    EXPECT_FALSE(solver.ok());
-    EXPECT_THROW((void)solver.solve(Eigen::MatrixXd::Ones(A.rows(), 1)), NumericalError);
+    for (auto numeric : {Numeric::supernodal, Numeric::simplicial}) {
+        const SparseCholesky solver(A, SparseCholesky::Ordering::automatic, numeric);
+        EXPECT_FALSE(solver.ok());
+        EXPECT_THROW((void)solver.solve(Eigen::MatrixXd::Ones(A.rows(), 1)), NumericalError);
+    }
 }
 
 /// Tests that set OpenBLAS's thread count: skipped where the BLAS under CHOLMOD is not
@@ -100,7 +190,7 @@ TEST_F(SparseCholeskyOpenBlas, SameBitsWhateverTheBlasThreadCount) {
     std::vector<Eigen::MatrixXd> solutions;
     for (int threads : {1, 2, 4}) {
         set(threads);
-        const SparseCholesky solver(A, SparseCholesky::Ordering::automatic);
+        const SparseCholesky solver(A, SparseCholesky::Ordering::automatic, Numeric::supernodal);
         ASSERT_TRUE(solver.ok());
         solutions.push_back(solver.solve(b));
     }
@@ -116,13 +206,14 @@ TEST_F(SparseCholeskyOpenBlas, ConcurrentFactorisationsKeepOneBlasThread) {
     const Eigen::MatrixXd b = right_hand_sides(A.rows());
     set(1);
     const Eigen::MatrixXd expected =
-        SparseCholesky(A, SparseCholesky::Ordering::automatic).solve(b);
+        SparseCholesky(A, SparseCholesky::Ordering::automatic, Numeric::supernodal).solve(b);
     set(2);
     std::vector<Eigen::MatrixXd> solutions(4);
     std::vector<std::thread> threads;
     for (std::size_t k = 0; k < solutions.size(); ++k) {
         threads.emplace_back([&, k] {
-            const SparseCholesky solver(A, SparseCholesky::Ordering::automatic);
+            const SparseCholesky solver(A, SparseCholesky::Ordering::automatic,
+                                        Numeric::supernodal);
             solutions[k] = solver.solve(b);
         });
     }

@@ -1,4 +1,5 @@
-// Based on: Chen, Davis, Hager & Rajamanickam 2008 (CHOLMOD). See sparse_cholesky.h.
+// Based on: Chen, Davis, Hager & Rajamanickam 2008 (CHOLMOD); Davis 2005 (the up-looking
+// simplicial LL' that Eigen's SimplicialLLT implements). See sparse_cholesky.h.
 
 #include "cald/param/sparse_cholesky.h"
 
@@ -7,8 +8,11 @@
 #include <omp.h>
 
 #include <Eigen/CholmodSupport>
+#include <Eigen/SparseCholesky>
 #include <mutex>
+#include <numeric>
 #include <optional>
+#include <vector>
 
 #include "cald/core/errors.h"
 #include "cald/param/tree_solve.h"
@@ -72,24 +76,150 @@ class SerialBlas {
 
 }  // namespace
 
+/// Where the supernodal factorisation stops paying: flops per factor entry (sparse_cholesky.h).
+constexpr double kSupernodalFrom = 180.0;
+
 struct SparseCholesky::Factor {
     /// Eigen's wrapper, opened for the factor it holds.
     struct Llt : Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> {
         [[nodiscard]] const cholmod_factor* factor() const { return m_cholmodFactor; }
     };
-    Llt llt;
-    std::optional<TreeSolve> tree;  ///< the solves of a supernodal factor
+    Llt llt;  ///< the analysis, and the supernodal factor
+
+    /// The simplicial form: the matrix permuted by the analysis' ordering P, its upper triangle
+    /// (what Eigen's factorisation reads in place, with no copy), factored in that order; its
+    /// factor is then copied into the supernodal storage of CHOLMOD's analysis (`values`), whose
+    /// dense blocks the solves read at their speed: on the elephant's Gauss-Newton metric the
+    /// tree solve took 0.42-0.6 ms on the supernodes, 0.85-1.4 ms on the simplicial columns.
+    struct Simplicial {
+        Eigen::SparseMatrix<double> permuted;
+        Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Upper, Eigen::NaturalOrdering<int>>
+            llt;
+        std::vector<int> outer, inner;  ///< the analysed pattern's lower triangle
+        std::vector<int> place;         ///< each of its entries' place in permuted's values
+        std::vector<double> values;     ///< the factor in the analysis' supernodal storage
+    };
+    std::optional<Simplicial> simplicial;
+    std::optional<TreeSolve> tree;  ///< the solves of the factor, either form
+
+    /// The analysis' supernodal storage, with `x` for its values.
+    [[nodiscard]] SupernodalLayout symbolic_layout(const double* x) const {
+        const cholmod_factor& f = *llt.factor();
+        SupernodalLayout L;
+        L.n = static_cast<int>(f.n);
+        L.nsuper = static_cast<int>(f.nsuper);
+        L.super = static_cast<const int*>(f.super);
+        L.pi = static_cast<const int*>(f.pi);
+        L.px = static_cast<const int*>(f.px);
+        L.s = static_cast<const int*>(f.s);
+        L.x = x;
+        L.perm = static_cast<const int*>(f.Perm);
+        return L;
+    }
+
+    /// Whether the analysis is a supernodal symbolic factor, which the simplicial form needs.
+    [[nodiscard]] bool symbolic_supernodal() const {
+        const cholmod_factor* f = llt.factor();
+        return f != nullptr && f->is_super && f->itype == CHOLMOD_INT && f->super != nullptr &&
+               f->pi != nullptr && f->px != nullptr && f->s != nullptr;
+    }
+
+    /// The simplicial form of `pattern`'s lower triangle, in the order of the analysis.
+    void make_simplicial(const Eigen::SparseMatrix<double>& pattern) {
+        Simplicial& m = simplicial.emplace();
+        const cholmod_factor& f = *llt.factor();
+        const auto n = static_cast<int>(f.n);
+        const int* perm = static_cast<const int*>(f.Perm);
+        std::vector<int> inverse(static_cast<std::size_t>(n));
+        for (int k = 0; k < n; ++k)
+            inverse[static_cast<std::size_t>(perm != nullptr ? perm[k] : k)] = k;
+        m.outer.assign(1, 0);
+        std::vector<Eigen::Triplet<double>> t;
+        t.reserve(static_cast<std::size_t>(pattern.nonZeros()));
+        for (int col = 0; col < pattern.outerSize(); ++col) {
+            for (Eigen::SparseMatrix<double>::InnerIterator it(pattern, col); it; ++it) {
+                const auto row = static_cast<int>(it.row());
+                if (row < col) continue;
+                const int a = inverse[static_cast<std::size_t>(row)];
+                const int b = inverse[static_cast<std::size_t>(col)];
+                // The entry's index, exact in a double, to find where it lands.
+                t.emplace_back(std::min(a, b), std::max(a, b), static_cast<double>(m.inner.size()));
+                m.inner.push_back(row);
+            }
+            m.outer.push_back(static_cast<int>(m.inner.size()));
+        }
+        m.permuted.resize(n, n);
+        m.permuted.setFromTriplets(t.begin(), t.end());
+        m.permuted.makeCompressed();
+        m.place.resize(m.inner.size());
+        for (Eigen::Index q = 0; q < m.permuted.nonZeros(); ++q) {
+            m.place[static_cast<std::size_t>(m.permuted.valuePtr()[q])] = static_cast<int>(q);
+        }
+        m.llt.analyzePattern(m.permuted);
+        m.values.resize(static_cast<std::size_t>(static_cast<const int*>(f.px)[f.nsuper]));
+    }
+
+    /// Factors `matrix` in the simplicial form; false if its pattern is not the analysed one or
+    /// it is not positive definite.
+    bool factor_simplicial(const Eigen::SparseMatrix<double>& matrix) {
+        Simplicial& m = *simplicial;
+        double* value = m.permuted.valuePtr();
+        std::size_t j = 0;
+        if (matrix.outerSize() + 1 != static_cast<Eigen::Index>(m.outer.size())) return false;
+        for (int col = 0; col < matrix.outerSize(); ++col) {
+            for (Eigen::SparseMatrix<double>::InnerIterator it(matrix, col); it; ++it) {
+                if (it.row() < col) continue;
+                if (j >= m.inner.size() || it.row() != m.inner[j]) return false;
+                value[m.place[j++]] = it.value();
+            }
+            if (j != static_cast<std::size_t>(m.outer[static_cast<std::size_t>(col) + 1])) {
+                return false;
+            }
+        }
+        m.llt.factorize(m.permuted);
+        if (m.llt.info() != Eigen::Success) return false;
+        // Each column of Eigen's factor (its diagonal first, its rows ascending: how the
+        // up-looking factorisation fills it, checked as it goes) into its supernode's column,
+        // whose rows (its own columns, then the rest ascending) hold the column's: the same
+        // ordering, so the same structure, which CHOLMOD's relaxed supernodes pad with zeros.
+        const SupernodalLayout S = symbolic_layout(m.values.data());
+        const Eigen::SparseMatrix<double>& L = m.llt.matrixL().nestedExpression();
+        if (!L.isCompressed() || L.outerSize() != S.n) return false;
+        const int* begin = L.outerIndexPtr();
+        const int* row = L.innerIndexPtr();
+        const double* x = L.valuePtr();
+        std::fill(m.values.begin(), m.values.end(), 0.0);
+        for (int sn = 0; sn < S.nsuper; ++sn) {
+            const int rows = S.pi[sn + 1] - S.pi[sn];
+            const int* srow = S.s + S.pi[sn];
+            for (int c = S.super[sn]; c < S.super[sn + 1]; ++c) {
+                const int local = c - S.super[sn];
+                double* out =
+                    m.values.data() + S.px[sn] + static_cast<std::ptrdiff_t>(local) * rows;
+                int i = local;
+                for (int p = begin[c]; p < begin[c + 1]; ++p) {
+                    while (i < rows && srow[i] < row[p]) ++i;
+                    if (i == rows || srow[i] != row[p]) return false;
+                    out[i] = x[p];
+                }
+                if (row[begin[c]] != c) return false;
+            }
+        }
+        tree.emplace(S);
+        return true;
+    }
 };
 
 SparseCholesky::~SparseCholesky() = default;
 
-SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& matrix, Ordering ordering)
-    : SparseCholesky(matrix, ordering, AnalyseOnly{}) {
+SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& matrix, Ordering ordering,
+                               Numeric numeric)
+    : SparseCholesky(matrix, ordering, AnalyseOnly{}, numeric) {
     factor(matrix);
 }
 
 SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& pattern, Ordering ordering,
-                               AnalyseOnly)
+                               AnalyseOnly, Numeric numeric)
     : factor_(std::make_unique<Factor>()) {
     cholmod_common& c = factor_->llt.cholmod();
     c.print = 0;  // the library never prints: a failure is ok() == false, for the caller to report
@@ -104,16 +234,23 @@ SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& pattern, Order
     // Eigen's wrapper does not look at the analysis' status before factoring, and a failed one
     // (out of memory) leaves no factor to factor into.
     analysed_ = c.status >= CHOLMOD_OK;
-    if (analysed_) {
-        entries_ = c.lnz;
-        flops_ = c.fl;
-    }
+    if (!analysed_) return;
+    entries_ = c.lnz;
+    flops_ = c.fl;
+    supernodal_ = numeric == Numeric::supernodal ||
+                  (numeric == Numeric::automatic && flops_ >= kSupernodalFrom * entries_);
+    if (!factor_->symbolic_supernodal()) supernodal_ = true;
+    if (!supernodal_) factor_->make_simplicial(pattern);
 }
 
 bool SparseCholesky::factor(const Eigen::SparseMatrix<double>& matrix) {
     ok_ = false;
     factor_->tree.reset();
     if (!analysed_) return false;
+    if (!supernodal_) {
+        ok_ = factor_->factor_simplicial(matrix);
+        return ok_;
+    }
     const SerialBlas serial;
     factor_->llt.factorize(matrix);
     const cholmod_common& c = factor_->llt.cholmod();

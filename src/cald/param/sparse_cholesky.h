@@ -6,12 +6,25 @@
 //
 // Based on: Chen, Davis, Hager & Rajamanickam 2008 (CHOLMOD), through Eigen's wrapper.
 //
-// - The numeric factorization is supernodal (dense BLAS-3 blocks). Measured on a subdivided
-//   hippocampus with Debian's OpenBLAS on one thread, against CHOLMOD's simplicial one: 0.95 s
-//   against 2.14 s at 256k vertices, 0.30 s against 0.95 s at 64k; in the authalic map at 1M
-//   vertices the factorisation went 28.9 s -> 12.9 s (its nested-dissection analysis, 7 s, is
-//   now the larger part).
-// - The solves are tree_solve.h's, on two threads, not CHOLMOD's: with three right-hand sides
+// - CHOLMOD orders and analyses. The numeric factorization is then one of two:
+//   - supernodal, CHOLMOD's (dense BLAS-3 blocks), where the factor is dense enough for the
+//     blocks to pay: from 180 flops per factor entry. Measured on a subdivided hippocampus with
+//     Debian's OpenBLAS on one thread, against CHOLMOD's simplicial one: 0.95 s against 2.14 s
+//     at 256k vertices, 0.30 s against 0.95 s at 64k; in the authalic map at 1M vertices the
+//     factorisation went 28.9 s -> 12.9 s (its nested-dissection analysis, 7 s, is now the
+//     larger part).
+//   - simplicial, Eigen's (SimplicialLLT, up-looking, on the matrix permuted by CHOLMOD's
+//     ordering), below: there the supernodes are a few columns wide, and CHOLMOD's BLAS calls
+//     on them cost more than their flops. Measured (one thread, the same ordering), Eigen's
+//     against CHOLMOD's supernodal: the Sobolev metric of a 625-vertex hippocampus (20 flops an
+//     entry) 0.16 against 3.0 ms, of the 6k elephant (39) 3.5 against 17.7 ms, of the 13k
+//     striatum (71) 10.6 against 35 ms; the 2V x 2V Gauss-Newton metric of the elephant (78) 15
+//     against 36-67 ms, of the striatum (142) 67-85 against 100-157 ms. Above 180: the
+//     fsaverage pial's Gauss-Newton metric (264) 185-271 against 128-162 ms; a 64k hippocampus'
+//     Sobolev metric (367) 613 against 404-435 ms. (CHOLMOD's own simplicial factorisation took
+//     2-2.5x Eigen's time on these.)
+// - The solves are tree_solve.h's, on two threads, for either form, not CHOLMOD's: with three
+// right-hand sides
 //   CHOLMOD's supernodal solve makes small BLAS calls on one thread. Against it, on the metric
 //   of the subdivided hippocampus: 20.6 -> 8.7 ms at 64k vertices (nested dissection), 84.6 ->
 //   43.9 ms at 256k. Until session 10 the metric's factor was converted to a simplicial one
@@ -43,16 +56,25 @@ class SparseCholesky {
         nested_dissection,
     };
 
+    enum class Numeric {
+        /// Simplicial below 180 flops per factor entry (the analysis' counts), else supernodal.
+        automatic,
+        supernodal,
+        simplicial,
+    };
+
     /// Analyses and factors `matrix` (its lower triangle is read). ok() tells whether it was
     /// positive definite.
     explicit SparseCholesky(const Eigen::SparseMatrix<double>& matrix,
-                            Ordering ordering = Ordering::automatic);
+                            Ordering ordering = Ordering::automatic,
+                            Numeric numeric = Numeric::automatic);
     /// Analyses the pattern of `pattern` (its lower triangle) without factoring: ok() is false
     /// until factor() is called. For a matrix refactored many times with one pattern (the
     /// Gauss-Newton metric of gauss_newton_metric.h): the ordering and the symbolic
     /// factorisation are made once.
     struct AnalyseOnly {};
-    SparseCholesky(const Eigen::SparseMatrix<double>& pattern, Ordering ordering, AnalyseOnly);
+    SparseCholesky(const Eigen::SparseMatrix<double>& pattern, Ordering ordering, AnalyseOnly,
+                   Numeric numeric = Numeric::automatic);
     ~SparseCholesky();
     SparseCholesky(const SparseCholesky&) = delete;
     SparseCholesky& operator=(const SparseCholesky&) = delete;
@@ -64,9 +86,13 @@ class SparseCholesky {
     /// operations (0 if it failed).
     [[nodiscard]] double factor_entries() const { return entries_; }
     [[nodiscard]] double factor_flops() const { return flops_; }
+    /// Whether the numeric factorization is supernodal (CHOLMOD's) rather than simplicial
+    /// (Eigen's); decided by the analysis.
+    [[nodiscard]] bool supernodal() const { return supernodal_; }
     /// Factors `matrix` anew on the analysis already made; it must have the analysed pattern
     /// (its lower triangle: the same nonzero positions). Returns ok(): false if the analysis
-    /// failed or the matrix is not positive definite.
+    /// failed, the matrix is not positive definite, or (simplicial) its pattern is not the
+    /// analysed one.
     bool factor(const Eigen::SparseMatrix<double>& matrix);
     /// The solution of matrix * x = rhs, one column per right-hand side; the same bits for any
     /// thread count.
@@ -74,9 +100,10 @@ class SparseCholesky {
     [[nodiscard]] Eigen::MatrixXd solve(const Eigen::MatrixXd& rhs) const;
 
   private:
-    struct Factor;  // CHOLMOD's, kept out of this header
+    struct Factor;  // CHOLMOD's and Eigen's, kept out of this header
     std::unique_ptr<Factor> factor_;
     bool analysed_ = false;
+    bool supernodal_ = true;
     double entries_ = 0.0, flops_ = 0.0;
     bool ok_ = false;
 };

@@ -1,10 +1,5 @@
 // Based on: Liu 1990 (elimination trees); Chen, Davis, Hager & Rajamanickam 2008 (CHOLMOD's
-// supernodal storage). See tree_solve.h.
-//
-// CHOLMOD's supernodal LL' factor, as this file reads it: supernode s holds the columns
-// super[s] .. super[s+1]-1 of L as one dense column-major block of pi[s+1]-pi[s] rows, at
-// x + px[s]; its row indices are s[pi[s] ...], the first ones its own columns. Perm is the
-// fill-reducing ordering: A = P' L L' P with (P b)[k] = b[Perm[k]].
+// supernodal storage, as SupernodalLayout in tree_solve.h reads it). See tree_solve.h.
 
 #include "cald/param/tree_solve.h"
 
@@ -19,19 +14,7 @@
 namespace cald::param_detail {
 namespace {
 
-struct Layout {
-    const int* super;
-    const int* pi;
-    const int* px;
-    const int* s;
-    const double* x;
-};
-
-Layout layout(const cholmod_factor& f) {
-    return {static_cast<const int*>(f.super), static_cast<const int*>(f.pi),
-            static_cast<const int*>(f.px), static_cast<const int*>(f.s),
-            static_cast<const double*>(f.x)};
-}
+using Layout = SupernodalLayout;
 
 /// L y = y over the supernodes [first, end), ascending. With `top` (the top's position of each
 /// column, -1 off it), updates to the top's rows go to `buffer` (top position t, column c at
@@ -103,14 +86,33 @@ void backward(const Layout& L, int first, int end, double* y, Eigen::Index strid
 
 }  // namespace
 
-TreeSolve::TreeSolve(const cholmod_factor& factor) : factor_(&factor) {
-    if (!factor.is_super || !factor.is_ll || factor.itype != CHOLMOD_INT ||
-        factor.xtype != CHOLMOD_REAL || factor.dtype != CHOLMOD_DOUBLE) {
+namespace {
+
+SupernodalLayout cholmod_layout(const cholmod_factor& f) {
+    if (!f.is_super || !f.is_ll || f.itype != CHOLMOD_INT || f.xtype != CHOLMOD_REAL ||
+        f.dtype != CHOLMOD_DOUBLE) {
         throw InvalidArgumentError(
             "TreeSolve: the factor must be supernodal LL' with int indices and real doubles");
     }
-    const int ns = static_cast<int>(factor.nsuper);
-    const Layout L = layout(factor);
+    SupernodalLayout L;
+    L.n = static_cast<int>(f.n);
+    L.nsuper = static_cast<int>(f.nsuper);
+    L.super = static_cast<const int*>(f.super);
+    L.pi = static_cast<const int*>(f.pi);
+    L.px = static_cast<const int*>(f.px);
+    L.s = static_cast<const int*>(f.s);
+    L.x = static_cast<const double*>(f.x);
+    L.perm = static_cast<const int*>(f.Perm);
+    return L;
+}
+
+}  // namespace
+
+TreeSolve::TreeSolve(const cholmod_factor& factor) : TreeSolve(cholmod_layout(factor)) {}
+
+TreeSolve::TreeSolve(const SupernodalLayout& factor) : factor_(factor) {
+    const int ns = factor.nsuper;
+    const Layout& L = factor_;
     const auto n = static_cast<std::size_t>(factor.n);
     const auto at = [](auto& v, int i) -> auto& { return v[static_cast<std::size_t>(i)]; };
     for (int sn = 0; sn < ns; ++sn) {
@@ -238,7 +240,7 @@ int TreeSolve::shared_supernodes() const {
 
 template <int K>
 void TreeSolve::solve_block(double* y, Eigen::Index stride) const {
-    const Layout L = layout(*factor_);
+    const Layout& L = factor_;
     const std::size_t scratch = static_cast<std::size_t>(K) * static_cast<std::size_t>(below_);
     std::vector<double> u(3 * scratch);  // one per group, one for the top
     const bool parallel = !groups_.empty() && omp_get_max_threads() > 1;
@@ -283,13 +285,12 @@ void TreeSolve::solve_block(double* y, Eigen::Index stride) const {
 }
 
 Eigen::MatrixXd TreeSolve::solve(const Eigen::MatrixXd& rhs) const {
-    const cholmod_factor& f = *factor_;
-    const auto n = static_cast<Eigen::Index>(f.n);
+    const auto n = static_cast<Eigen::Index>(factor_.n);
     if (rhs.rows() != n) {
         throw InvalidArgumentError("TreeSolve::solve: " + std::to_string(rhs.rows()) +
                                    " rows for a " + std::to_string(n) + "-row factor");
     }
-    const int* perm = static_cast<const int*>(f.Perm);
+    const int* perm = factor_.perm;
     const auto at = [perm](Eigen::Index k) { return perm != nullptr ? perm[k] : k; };
     Eigen::MatrixXd y(n, rhs.cols());
     for (Eigen::Index c = 0; c < rhs.cols(); ++c) {

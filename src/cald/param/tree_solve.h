@@ -1,6 +1,7 @@
 #pragma once
-// The two triangular solves of a supernodal Cholesky factor (CHOLMOD's, LL'), split along the
-// elimination tree so that two threads share them, with the same result for any thread count.
+// The two triangular solves of a supernodal Cholesky factor LL' (in CHOLMOD's storage: its own,
+// or sparse_cholesky.cpp's copy of a simplicial factor), split along the elimination tree so that
+// two threads share them, with the same result for any thread count.
 //
 // Based on: Liu 1990 ("The role of elimination trees in sparse factorization": a column's
 // nonzeros are its ancestors in the tree, so disjoint subtrees are solved independently);
@@ -34,8 +35,25 @@
 
 namespace cald::param_detail {
 
+/// A factor L (lower triangular, of A = P' L L' P) in CHOLMOD's supernodal storage, read in
+/// place: supernode k holds the columns super[k] .. super[k+1]-1 as one dense column-major block
+/// of pi[k+1]-pi[k] rows at x + px[k], its row indices at s + pi[k], its own columns first and
+/// the rest ascending; (P b)[j] = b[perm[j]], perm null for none.
+struct SupernodalLayout {
+    int n = 0, nsuper = 0;
+    const int* super = nullptr;
+    const int* pi = nullptr;
+    const int* px = nullptr;
+    const int* s = nullptr;
+    const double* x = nullptr;
+    const int* perm = nullptr;
+};
+
 class TreeSolve {
   public:
+    /// \pre the layout's arrays outlive this object, and its supernodes are in a postorder of
+    /// their tree (CHOLMOD's are; otherwise one thread solves it all)
+    explicit TreeSolve(const SupernodalLayout& factor);
     /// \pre factor is supernodal, LL', with the real values of double (CHOLMOD's default for a
     /// supernodal factorisation), and outlives this object
     explicit TreeSolve(const cholmod_factor& factor);
@@ -54,7 +72,7 @@ class TreeSolve {
     template <int K>
     void solve_block(double* y, Eigen::Index stride) const;
 
-    const cholmod_factor* factor_;
+    SupernodalLayout factor_;
     std::vector<Ranges> groups_;    ///< two, or none (then the top is every supernode)
     std::vector<int> top_;          ///< the supernodes above the groups' subtrees, ascending
     std::vector<int> top_columns_;  ///< their columns, ascending
