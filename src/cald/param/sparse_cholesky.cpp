@@ -159,32 +159,37 @@ struct SparseCholesky::Factor {
         m.values.resize(static_cast<std::size_t>(static_cast<const int*>(f.px)[f.nsuper]));
     }
 
-    /// Factors `matrix` in the simplicial form; false if its pattern is not the analysed one or
-    /// it is not positive definite.
-    bool factor_simplicial(const Eigen::SparseMatrix<double>& matrix) {
+    enum class Outcome { factored, refused, unlike_supernodes };
+
+    /// Factors `matrix` in the simplicial form: refused if its pattern is not the analysed one
+    /// or it is not positive definite; unlike_supernodes if Eigen's factor does not fit the
+    /// analysis' supernodes (never seen: the same ordering gives the same structure), for the
+    /// caller to factor it the supernodal way instead.
+    Outcome factor_simplicial(const Eigen::SparseMatrix<double>& matrix) {
         Simplicial& m = *simplicial;
         double* value = m.permuted.valuePtr();
         std::size_t j = 0;
-        if (matrix.outerSize() + 1 != static_cast<Eigen::Index>(m.outer.size())) return false;
+        if (matrix.outerSize() + 1 != static_cast<Eigen::Index>(m.outer.size()))
+            return Outcome::refused;
         for (int col = 0; col < matrix.outerSize(); ++col) {
             for (Eigen::SparseMatrix<double>::InnerIterator it(matrix, col); it; ++it) {
                 if (it.row() < col) continue;
-                if (j >= m.inner.size() || it.row() != m.inner[j]) return false;
+                if (j >= m.inner.size() || it.row() != m.inner[j]) return Outcome::refused;
                 value[m.place[j++]] = it.value();
             }
             if (j != static_cast<std::size_t>(m.outer[static_cast<std::size_t>(col) + 1])) {
-                return false;
+                return Outcome::refused;
             }
         }
         m.llt.factorize(m.permuted);
-        if (m.llt.info() != Eigen::Success) return false;
+        if (m.llt.info() != Eigen::Success) return Outcome::refused;
         // Each column of Eigen's factor (its diagonal first, its rows ascending: how the
         // up-looking factorisation fills it, checked as it goes) into its supernode's column,
         // whose rows (its own columns, then the rest ascending) hold the column's: the same
         // ordering, so the same structure, which CHOLMOD's relaxed supernodes pad with zeros.
         const SupernodalLayout S = symbolic_layout(m.values.data());
         const Eigen::SparseMatrix<double>& L = m.llt.matrixL().nestedExpression();
-        if (!L.isCompressed() || L.outerSize() != S.n) return false;
+        if (!L.isCompressed() || L.outerSize() != S.n) return Outcome::unlike_supernodes;
         const int* begin = L.outerIndexPtr();
         const int* row = L.innerIndexPtr();
         const double* x = L.valuePtr();
@@ -196,17 +201,19 @@ struct SparseCholesky::Factor {
                 const int local = c - S.super[sn];
                 double* out =
                     m.values.data() + S.px[sn] + static_cast<std::ptrdiff_t>(local) * rows;
+                if (begin[c] >= begin[c + 1] || row[begin[c]] != c) {
+                    return Outcome::unlike_supernodes;
+                }
                 int i = local;
                 for (int p = begin[c]; p < begin[c + 1]; ++p) {
                     while (i < rows && srow[i] < row[p]) ++i;
-                    if (i == rows || srow[i] != row[p]) return false;
+                    if (i == rows || srow[i] != row[p]) return Outcome::unlike_supernodes;
                     out[i] = x[p];
                 }
-                if (row[begin[c]] != c) return false;
             }
         }
         tree.emplace(S);
-        return true;
+        return Outcome::factored;
     }
 };
 
@@ -248,8 +255,13 @@ bool SparseCholesky::factor(const Eigen::SparseMatrix<double>& matrix) {
     factor_->tree.reset();
     if (!analysed_) return false;
     if (!supernodal_) {
-        ok_ = factor_->factor_simplicial(matrix);
-        return ok_;
+        const auto outcome = factor_->factor_simplicial(matrix);
+        if (outcome != Factor::Outcome::unlike_supernodes) {
+            ok_ = outcome == Factor::Outcome::factored;
+            return ok_;
+        }
+        supernodal_ = true;
+        factor_->simplicial.reset();
     }
     const SerialBlas serial;
     factor_->llt.factorize(matrix);
