@@ -87,23 +87,64 @@ TEST(SparseCholesky, ChoosesTheSupernodalFormWhereTheFactorIsDense) {
 }
 
 TEST(SparseCholesky, RefactorsNewValuesInEitherForm) {
-    // The Gauss-Newton metric's use: one analysis, values that change.
+    // The Gauss-Newton metric's use: one analysis, values that change, one of them not
+    // positive definite on the way.
     const Eigen::SparseMatrix<double> A = laplacian_plus_mass(4);
-    Eigen::SparseMatrix<double> B = A;
+    Eigen::SparseMatrix<double> B = A, indefinite = A;
     for (int k = 0; k < B.outerSize(); ++k) {
         for (Eigen::SparseMatrix<double>::InnerIterator it(B, k); it; ++it) {
             if (it.row() == it.col()) it.valueRef() *= 1.5;
         }
     }
+    indefinite.coeffRef(7, 7) = -1.0;
     const Eigen::MatrixXd b = right_hand_sides(A.rows());
     for (auto numeric : {Numeric::supernodal, Numeric::simplicial}) {
+        SCOPED_TRACE(numeric == Numeric::supernodal ? "supernodal" : "simplicial");
         SparseCholesky solver(A, SparseCholesky::Ordering::automatic, SparseCholesky::AnalyseOnly{},
                               numeric);
         EXPECT_FALSE(solver.ok());
         ASSERT_TRUE(solver.factor(A));
+        EXPECT_EQ(solver.supernodal(), numeric == Numeric::supernodal);
         EXPECT_LT((A * solver.solve(b) - b).cwiseAbs().maxCoeff(), 1e-9);
+        EXPECT_FALSE(solver.factor(indefinite));
+        EXPECT_THROW((void)solver.solve(b), NumericalError);
         ASSERT_TRUE(solver.factor(B));
+        EXPECT_EQ(solver.supernodal(), numeric == Numeric::supernodal);
         EXPECT_LT((B * solver.solve(b) - b).cwiseAbs().maxCoeff(), 1e-9);
+    }
+}
+
+TEST(SparseCholesky, BothFormsGiveTheSameSolutionToRounding) {
+    // The simplicial factor copied into the supernodes is the supernodal factor, to rounding:
+    // a misplaced column or padding would be far off.
+    const Eigen::SparseMatrix<double> A = laplacian_plus_mass(4);
+    const Eigen::MatrixXd b = right_hand_sides(A.rows());
+    const SparseCholesky supernodal(A, SparseCholesky::Ordering::automatic, Numeric::supernodal);
+    const SparseCholesky simplicial(A, SparseCholesky::Ordering::automatic, Numeric::simplicial);
+    ASSERT_TRUE(supernodal.ok() && simplicial.ok());
+    ASSERT_FALSE(simplicial.supernodal());
+    const Eigen::MatrixXd x = supernodal.solve(b);
+    EXPECT_LT((simplicial.solve(b) - x).cwiseAbs().maxCoeff(), 1e-12 * x.cwiseAbs().maxCoeff());
+}
+
+TEST(SparseCholesky, ConcurrentSimplicialFactorisationsGiveTheSameBits) {
+    // authalic_map factors the full mesh's metric beside the start's levels.
+    const Eigen::SparseMatrix<double> A = laplacian_plus_mass(4);
+    const Eigen::MatrixXd b = right_hand_sides(A.rows());
+    const Eigen::MatrixXd expected =
+        SparseCholesky(A, SparseCholesky::Ordering::automatic, Numeric::simplicial).solve(b);
+    std::vector<Eigen::MatrixXd> solutions(4);
+    std::vector<std::thread> threads;
+    for (std::size_t k = 0; k < solutions.size(); ++k) {
+        threads.emplace_back([&, k] {
+            const SparseCholesky solver(A, SparseCholesky::Ordering::automatic,
+                                        Numeric::simplicial);
+            solutions[k] = solver.solve(b);
+        });
+    }
+    for (std::thread& t : threads) t.join();
+    for (std::size_t k = 0; k < solutions.size(); ++k) {
+        EXPECT_TRUE(solutions[k] == expected) << "factorisation " << k;
     }
 }
 
@@ -117,6 +158,21 @@ TEST(SparseCholesky, SimplicialFormRefusesAnotherPattern) {
     EXPECT_FALSE(solver.factor(other));
     EXPECT_FALSE(solver.ok());
     EXPECT_THROW((void)solver.solve(right_hand_sides(A.rows())), NumericalError);
+    // One entry fewer than the analysis saw is refused too (this form reads the values by
+    // their place in the analysed pattern).
+    Eigen::SparseMatrix<double> fewer = A.triangularView<Eigen::Lower>();
+    Eigen::Index neighbour = 0;  // vertex 0's first neighbour below it
+    for (Eigen::SparseMatrix<double>::InnerIterator it(fewer, 0); it && neighbour == 0; ++it) {
+        neighbour = it.row();
+    }
+    ASSERT_GT(neighbour, 0);
+    fewer.coeffRef(neighbour, 0) = 0.0;
+    fewer.prune(0.0);
+    ASSERT_EQ(fewer.nonZeros() + 1,
+              Eigen::SparseMatrix<double>(A.triangularView<Eigen::Lower>()).nonZeros());
+    EXPECT_FALSE(solver.factor(fewer));
+    // And the analysed pattern is factored again after both refusals.
+    EXPECT_TRUE(solver.factor(A));
 }
 
 TEST(SparseCholesky, SimplicialFormGivesTheSameBitsForOneAndTwoThreads) {
@@ -124,6 +180,7 @@ TEST(SparseCholesky, SimplicialFormGivesTheSameBitsForOneAndTwoThreads) {
     const Eigen::MatrixXd b = right_hand_sides(A.rows());
     const SparseCholesky solver(A, SparseCholesky::Ordering::automatic, Numeric::simplicial);
     ASSERT_TRUE(solver.ok());
+    ASSERT_FALSE(solver.supernodal());
     const int saved = omp_get_max_threads();
     omp_set_num_threads(1);
     const Eigen::MatrixXd one = solver.solve(b);

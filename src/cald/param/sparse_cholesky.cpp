@@ -9,8 +9,9 @@
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/SparseCholesky>
+#include <algorithm>
 #include <mutex>
-#include <numeric>
+#include <new>
 #include <optional>
 #include <vector>
 
@@ -87,7 +88,8 @@ struct SparseCholesky::Factor {
     Llt llt;  ///< the analysis, and the supernodal factor
 
     /// The simplicial form: the matrix permuted by the analysis' ordering P, its upper triangle
-    /// (what Eigen's factorisation reads in place, with no copy), factored in that order; its
+    /// (which Eigen's factorize reads in place; its analyzePattern makes a passing copy), factored
+    /// in that order; its
     /// factor is then copied into the supernodal storage of CHOLMOD's analysis (`values`), whose
     /// dense blocks the solves read at their speed: on the elephant's Gauss-Newton metric the
     /// tree solve took 0.42-0.6 ms on the supernodes, 0.85-1.4 ms on the simplicial columns.
@@ -247,7 +249,13 @@ SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& pattern, Order
     supernodal_ = numeric == Numeric::supernodal ||
                   (numeric == Numeric::automatic && flops_ >= kSupernodalFrom * entries_);
     if (!factor_->symbolic_supernodal()) supernodal_ = true;
-    if (!supernodal_) factor_->make_simplicial(pattern);
+    if (supernodal_) return;
+    try {
+        factor_->make_simplicial(pattern);
+    } catch (const std::bad_alloc&) {  // reported as CHOLMOD's failures are: not analysed
+        factor_->simplicial.reset();
+        analysed_ = false;
+    }
 }
 
 bool SparseCholesky::factor(const Eigen::SparseMatrix<double>& matrix) {
@@ -255,7 +263,12 @@ bool SparseCholesky::factor(const Eigen::SparseMatrix<double>& matrix) {
     factor_->tree.reset();
     if (!analysed_) return false;
     if (!supernodal_) {
-        const auto outcome = factor_->factor_simplicial(matrix);
+        Factor::Outcome outcome = Factor::Outcome::refused;
+        try {
+            outcome = factor_->factor_simplicial(matrix);
+        } catch (const std::bad_alloc&) {  // as CHOLMOD's out of memory is: not factored
+            factor_->tree.reset();
+        }
         if (outcome != Factor::Outcome::unlike_supernodes) {
             ok_ = outcome == Factor::Outcome::factored;
             return ok_;

@@ -22,14 +22,16 @@
 //     against 36-67 ms, of the striatum (142) 67-85 against 100-157 ms. Above 180: the
 //     fsaverage pial's Gauss-Newton metric (264) 185-271 against 128-162 ms; a 64k hippocampus'
 //     Sobolev metric (367) 613 against 404-435 ms. (CHOLMOD's own simplicial factorisation took
-//     2-2.5x Eigen's time on these.)
+//     2-2.5x Eigen's time on these.) Its factor is copied into the analysis' supernodal storage
+//     for the solves, so this form holds two copies of the factor (Eigen's, which it refactors
+//     into, and the copy): below 180 flops an entry the factors are small (the largest met,
+//     the 13.8k bear's 2V Gauss-Newton metric, 1.7M entries).
 // - The solves are tree_solve.h's, on two threads, for either form, not CHOLMOD's: with three
-// right-hand sides
-//   CHOLMOD's supernodal solve makes small BLAS calls on one thread. Against it, on the metric
-//   of the subdivided hippocampus: 20.6 -> 8.7 ms at 64k vertices (nested dissection), 84.6 ->
-//   43.9 ms at 256k. Until session 10 the metric's factor was converted to a simplicial one
-//   below 200k vertices for faster solves (16 ms at 64k, AMD); the tree solve takes 9.5 ms
-//   there, without the conversion, which held both forms in memory at once.
+//   right-hand sides CHOLMOD's supernodal solve makes small BLAS calls on one thread. Against it,
+//   on the metric of the subdivided hippocampus: 20.6 -> 8.7 ms at 64k vertices (nested
+//   dissection), 84.6 -> 43.9 ms at 256k. Until session 10 the metric's factor was converted to a
+//   simplicial one below 200k vertices for faster solves (16 ms at 64k, AMD); the tree solve
+//   takes 9.5 ms there, without the conversion, which held both forms in memory at once.
 // - OpenBLAS runs on one thread while CHOLMOD runs. A threaded OpenBLAS splits its blocks by
 //   its thread count, and the factor then differs in the last bits between 1 and 2 threads
 //   (measured: 6.3109220630324678 against ...732 in one solution entry); cald promises the same
@@ -56,6 +58,9 @@ class SparseCholesky {
         nested_dissection,
     };
 
+    /// The numeric factorisation asked for. (A simplicial factor that does not fit the
+    /// analysis' supernodes, never seen since the same ordering gives the same structure, is
+    /// factored again the supernodal way, and stays so: supernodal() tells.)
     enum class Numeric {
         /// Simplicial below 180 flops per factor entry (the analysis' counts), else supernodal.
         automatic,
@@ -87,12 +92,13 @@ class SparseCholesky {
     [[nodiscard]] double factor_entries() const { return entries_; }
     [[nodiscard]] double factor_flops() const { return flops_; }
     /// Whether the numeric factorization is supernodal (CHOLMOD's) rather than simplicial
-    /// (Eigen's); decided by the analysis.
+    /// (Eigen's): what Numeric asked for or the analysis decided, unless a simplicial factor did
+    /// not fit (Numeric).
     [[nodiscard]] bool supernodal() const { return supernodal_; }
     /// Factors `matrix` anew on the analysis already made; it must have the analysed pattern
-    /// (its lower triangle: the same nonzero positions). Returns ok(): false if the analysis
-    /// failed, the matrix is not positive definite, or (simplicial) its pattern is not the
-    /// analysed one.
+    /// (its lower triangle: the same nonzero positions; the simplicial form checks it, and
+    /// refuses a subset too). Returns ok(): false if the analysis failed, the matrix is not
+    /// positive definite, (simplicial) its pattern is not the analysed one, or memory ran out.
     bool factor(const Eigen::SparseMatrix<double>& matrix);
     /// The solution of matrix * x = rhs, one column per right-hand side; the same bits for any
     /// thread count.

@@ -55,7 +55,8 @@ class TreeSolve {
     /// their tree (CHOLMOD's are; otherwise one thread solves it all)
     explicit TreeSolve(const SupernodalLayout& factor);
     /// \pre factor is supernodal, LL', with the real values of double (CHOLMOD's default for a
-    /// supernodal factorisation), and outlives this object
+    /// supernodal factorisation), and outlives this object with its arrays where they are (its
+    /// pointers are read here, once)
     explicit TreeSolve(const cholmod_factor& factor);
 
     /// x with A x = rhs, for A = P' L L' P the factored matrix, one column per right-hand side.
