@@ -43,6 +43,21 @@ Eigen::SparseMatrix<double> dense_matrix(int n) {
     return A;
 }
 
+/// The solutions of A x = b from four factorisations made at once, on four threads.
+std::vector<Eigen::MatrixXd> factored_at_once(const Eigen::SparseMatrix<double>& A,
+                                              const Eigen::MatrixXd& b, Numeric numeric) {
+    std::vector<Eigen::MatrixXd> solutions(4);
+    std::vector<std::thread> threads;
+    for (std::size_t k = 0; k < solutions.size(); ++k) {
+        threads.emplace_back([&, k] {
+            const SparseCholesky solver(A, SparseCholesky::Ordering::automatic, numeric);
+            solutions[k] = solver.solve(b);
+        });
+    }
+    for (std::thread& t : threads) t.join();
+    return solutions;
+}
+
 TEST(SparseCholesky, SolvesAsEigensOwnFactorisationDoes) {
     const Eigen::SparseMatrix<double> A = laplacian_plus_mass(3);
     const Eigen::MatrixXd b = right_hand_sides(A.rows());
@@ -133,16 +148,7 @@ TEST(SparseCholesky, ConcurrentSimplicialFactorisationsGiveTheSameBits) {
     const Eigen::MatrixXd b = right_hand_sides(A.rows());
     const Eigen::MatrixXd expected =
         SparseCholesky(A, SparseCholesky::Ordering::automatic, Numeric::simplicial).solve(b);
-    std::vector<Eigen::MatrixXd> solutions(4);
-    std::vector<std::thread> threads;
-    for (std::size_t k = 0; k < solutions.size(); ++k) {
-        threads.emplace_back([&, k] {
-            const SparseCholesky solver(A, SparseCholesky::Ordering::automatic,
-                                        Numeric::simplicial);
-            solutions[k] = solver.solve(b);
-        });
-    }
-    for (std::thread& t : threads) t.join();
+    const std::vector<Eigen::MatrixXd> solutions = factored_at_once(A, b, Numeric::simplicial);
     for (std::size_t k = 0; k < solutions.size(); ++k) {
         EXPECT_TRUE(solutions[k] == expected) << "factorisation " << k;
     }
@@ -265,16 +271,7 @@ TEST_F(SparseCholeskyOpenBlas, ConcurrentFactorisationsKeepOneBlasThread) {
     const Eigen::MatrixXd expected =
         SparseCholesky(A, SparseCholesky::Ordering::automatic, Numeric::supernodal).solve(b);
     set(2);
-    std::vector<Eigen::MatrixXd> solutions(4);
-    std::vector<std::thread> threads;
-    for (std::size_t k = 0; k < solutions.size(); ++k) {
-        threads.emplace_back([&, k] {
-            const SparseCholesky solver(A, SparseCholesky::Ordering::automatic,
-                                        Numeric::supernodal);
-            solutions[k] = solver.solve(b);
-        });
-    }
-    for (std::thread& t : threads) t.join();
+    const std::vector<Eigen::MatrixXd> solutions = factored_at_once(A, b, Numeric::supernodal);
     for (std::size_t k = 0; k < solutions.size(); ++k) {
         EXPECT_TRUE(solutions[k] == expected) << "factorisation " << k;
     }

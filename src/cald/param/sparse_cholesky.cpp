@@ -106,17 +106,7 @@ struct SparseCholesky::Factor {
 
     /// The analysis' supernodal storage, with `x` for its values.
     [[nodiscard]] SupernodalLayout symbolic_layout(const double* x) const {
-        const cholmod_factor& f = *llt.factor();
-        SupernodalLayout L;
-        L.n = static_cast<int>(f.n);
-        L.nsuper = static_cast<int>(f.nsuper);
-        L.super = static_cast<const int*>(f.super);
-        L.pi = static_cast<const int*>(f.pi);
-        L.px = static_cast<const int*>(f.px);
-        L.s = static_cast<const int*>(f.s);
-        L.x = x;
-        L.perm = static_cast<const int*>(f.Perm);
-        return L;
+        return supernodal_layout(*llt.factor(), x);
     }
 
     /// Whether the analysis is a supernodal symbolic factor, which the simplicial form needs.

@@ -94,6 +94,12 @@ SupernodalLayout cholmod_layout(const cholmod_factor& f) {
         throw InvalidArgumentError(
             "TreeSolve: the factor must be supernodal LL' with int indices and real doubles");
     }
+    return supernodal_layout(f, static_cast<const double*>(f.x));
+}
+
+}  // namespace
+
+SupernodalLayout supernodal_layout(const cholmod_factor& f, const double* x) {
     SupernodalLayout L;
     L.n = static_cast<int>(f.n);
     L.nsuper = static_cast<int>(f.nsuper);
@@ -101,12 +107,10 @@ SupernodalLayout cholmod_layout(const cholmod_factor& f) {
     L.pi = static_cast<const int*>(f.pi);
     L.px = static_cast<const int*>(f.px);
     L.s = static_cast<const int*>(f.s);
-    L.x = static_cast<const double*>(f.x);
+    L.x = x;
     L.perm = static_cast<const int*>(f.Perm);
     return L;
 }
-
-}  // namespace
 
 TreeSolve::TreeSolve(const cholmod_factor& factor) : TreeSolve(cholmod_layout(factor)) {}
 

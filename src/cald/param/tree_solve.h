@@ -49,6 +49,10 @@ struct SupernodalLayout {
     const int* perm = nullptr;
 };
 
+/// The supernodal structure of `factor` (a symbolic factor's too: CHOLMOD's analysis), with `x`
+/// for its values.
+[[nodiscard]] SupernodalLayout supernodal_layout(const cholmod_factor& factor, const double* x);
+
 class TreeSolve {
   public:
     /// \pre the layout's arrays outlive this object, and its supernodes are in a postorder of
