@@ -88,11 +88,11 @@ struct SparseCholesky::Factor {
     Llt llt;  ///< the analysis, and the supernodal factor
 
     /// The simplicial form: the matrix permuted by the analysis' ordering P, its upper triangle
-    /// (which Eigen's factorize reads in place; its analyzePattern makes a passing copy), factored
-    /// in that order; its
-    /// factor is then copied into the supernodal storage of CHOLMOD's analysis (`values`), whose
-    /// dense blocks the solves read at their speed: on the elephant's Gauss-Newton metric the
-    /// tree solve took 0.42-0.6 ms on the supernodes, 0.85-1.4 ms on the simplicial columns.
+    /// (which Eigen's factorize reads in place; its analyzePattern makes a passing copy),
+    /// factored in that order; its factor is then copied into the supernodal storage of
+    /// CHOLMOD's analysis (`values`), whose dense blocks the solves read at their speed: on the
+    /// elephant's Gauss-Newton metric the tree solve took 0.42-0.6 ms on the supernodes, 0.85-1.4
+    /// ms on the simplicial columns.
     struct Simplicial {
         Eigen::SparseMatrix<double> permuted;
         Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Upper, Eigen::NaturalOrdering<int>>
@@ -103,11 +103,6 @@ struct SparseCholesky::Factor {
     };
     std::optional<Simplicial> simplicial;
     std::optional<TreeSolve> tree;  ///< the solves of the factor, either form
-
-    /// The analysis' supernodal storage, with `x` for its values.
-    [[nodiscard]] SupernodalLayout symbolic_layout(const double* x) const {
-        return supernodal_layout(*llt.factor(), x);
-    }
 
     /// Whether the analysis is a supernodal symbolic factor, which the simplicial form needs.
     [[nodiscard]] bool symbolic_supernodal() const {
@@ -179,7 +174,7 @@ struct SparseCholesky::Factor {
         // up-looking factorisation fills it, checked as it goes) into its supernode's column,
         // whose rows (its own columns, then the rest ascending) hold the column's: the same
         // ordering, so the same structure, which CHOLMOD's relaxed supernodes pad with zeros.
-        const SupernodalLayout S = symbolic_layout(m.values.data());
+        const SupernodalLayout S = supernodal_layout(*llt.factor(), m.values.data());
         const Eigen::SparseMatrix<double>& L = m.llt.matrixL().nestedExpression();
         if (!L.isCompressed() || L.outerSize() != S.n) return Outcome::unlike_supernodes;
         const int* begin = L.outerIndexPtr();
@@ -257,7 +252,6 @@ bool SparseCholesky::factor(const Eigen::SparseMatrix<double>& matrix) {
         try {
             outcome = factor_->factor_simplicial(matrix);
         } catch (const std::bad_alloc&) {  // as CHOLMOD's out of memory is: not factored
-            factor_->tree.reset();
         }
         if (outcome != Factor::Outcome::unlike_supernodes) {
             ok_ = outcome == Factor::Outcome::factored;

@@ -84,10 +84,6 @@ void backward(const Layout& L, int first, int end, double* y, Eigen::Index strid
     }
 }
 
-}  // namespace
-
-namespace {
-
 SupernodalLayout cholmod_layout(const cholmod_factor& f) {
     if (!f.is_super || !f.is_ll || f.itype != CHOLMOD_INT || f.xtype != CHOLMOD_REAL ||
         f.dtype != CHOLMOD_DOUBLE) {
