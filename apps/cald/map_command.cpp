@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <initializer_list>
 #include <iostream>
 #include <map>
@@ -88,6 +90,16 @@ int run_map_command(MapOptions& options) {
         a.length_distortion, a.worst_length_distortion, a.flipped_triangles, b.area_distortion,
         b.area_distortion_object_weighted, b.length_distortion, b.worst_length_distortion,
         b.flipped_triangles, request.output, elapsed());
+    if (run.authalic.area_target_rounds > 0) {
+        const double worst = std::max(run.authalic.final_metrics.area_distortion,
+                                      run.authalic.final_metrics.area_distortion_object_weighted);
+        std::cout << fmt::format(
+            "  --area-target {}: {}, shape weight lowered to {:.4g} in {} round{}\n",
+            request.authalic.area_target,
+            worst <= request.authalic.area_target ? "met" : "not met (angles kept the rest)",
+            run.authalic.shape_weight, run.authalic.area_target_rounds,
+            run.authalic.area_target_rounds == 1 ? "" : "s");
+    }
     return exit_ok;
 }
 
@@ -144,6 +156,21 @@ void add_map_command(CLI::App& app, Action& action) {
                     "Laplacian (meshes up to 20k vertices; a value at or above --max-iterations "
                     "keeps the Laplacian)")
         ->check(CLI::Range(0, 1000000))
+        ->capture_default_str();
+    cmd->add_option("--area-target", au.area_target,
+                    "authalic: if the map's area distortion (the larger of Ca and Ca_obj) is "
+                    "above this, go on with a third of --shape-weight, up to "
+                    "--area-target-rounds times: area before angles (0: off)")
+        ->check(CLI::Validator(
+            [](const std::string& value) -> std::string {
+                const double v = std::strtod(value.c_str(), nullptr);
+                return v == 0.0 || v >= 1.0 ? "" : "must be 0 (off) or at least 1, not " + value;
+            },
+            "0 or >= 1"))
+        ->capture_default_str();
+    cmd->add_option("--area-target-rounds", au.area_target_rounds,
+                    "authalic: most rounds --area-target may add")
+        ->check(CLI::Range(0, 20))
         ->capture_default_str();
     cmd->add_flag(
         "--no-global", [&c](std::int64_t) { c.global_smoothing = false; },

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -180,6 +181,13 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
                             {"degree", a.certificate.degree},
                             {"total_area", a.certificate.total_area}};
         j["gauss_newton_updates"] = a.gauss_newton_updates;
+        j["area_target"] = {{"target", request.authalic.area_target},
+                            {"rounds", a.area_target_rounds},
+                            {"shape_weight", a.shape_weight},
+                            {"met", request.authalic.area_target == 0.0 ||
+                                        std::max(a.final_metrics.area_distortion,
+                                                 a.final_metrics.area_distortion_object_weighted) <=
+                                            request.authalic.area_target}};
         if (!a.gauss_newton_refused.empty()) j["gauss_newton_refused"] = a.gauss_newton_refused;
         j["guards"] = {{"folding_steps_refused", a.folding_steps_refused},
                        {"restarts", a.restarts},
@@ -202,6 +210,8 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
                         {"gauss_newton_after", o.gauss_newton_after},
                         {"gauss_newton_refresh", o.gauss_newton_refresh},
                         {"gauss_newton_max_vertices", o.gauss_newton_max_vertices},
+                        {"area_target", o.area_target},
+                        {"area_target_rounds", o.area_target_rounds},
                         {"max_edge", request.cald.max_edge}};
         return j;
     }

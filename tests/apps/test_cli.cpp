@@ -215,6 +215,31 @@ TEST(CliTest, MapReportsTheGaussNewtonMetricsUpdates) {
     EXPECT_TRUE(on.at("bijectivity").at("certified").get<bool>());
 }
 
+TEST(CliTest, MapAreaTargetLowersTheShapeWeightAndSaysSo) {
+    const test::TempDir dir;
+    write_mesh(dir / "e.off", ellipsoid({3.0, 1.0, 0.7}, 3));
+    // 1.0 is met only by a perfect map: the one round allowed is taken.
+    const Outcome r = cald(
+        "map -q --area-target 1 --area-target-rounds 1 " + quote((dir / "e.off").string()) +
+        " -o " + quote((dir / "s.off").string()) + " --report " + quote((dir / "r.json").string()));
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("--area-target 1: not met"), std::string::npos) << r.out;
+    const auto j = nlohmann::json::parse(slurp(dir / "r.json"));
+    EXPECT_EQ(j.at("area_target").at("rounds").get<int>(), 1);
+    EXPECT_DOUBLE_EQ(j.at("area_target").at("shape_weight").get<double>(), 0.01 / 3.0);
+    EXPECT_FALSE(j.at("area_target").at("met").get<bool>());
+    EXPECT_EQ(j.at("options").at("area_target").get<double>(), 1.0);
+    EXPECT_TRUE(j.at("bijectivity").at("certified").get<bool>());
+    // Below 1 (no map has less area distortion than none) is a usage error, and nothing is
+    // written.
+    const Outcome bad = cald("map -q --area-target 0.5 " + quote((dir / "e.off").string()) +
+                             " -o " + quote((dir / "t.off").string()));
+    EXPECT_EQ(bad.code, 1);
+    EXPECT_NE(bad.err.find("--area-target"), std::string::npos) << bad.err;
+    EXPECT_NE(bad.err.find("at least 1"), std::string::npos) << bad.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "t.off"));
+}
+
 TEST(CliTest, MapWithTheProgressiveStartSaysSoInTheReport) {
     const test::TempDir dir;
     write_mesh(dir / "e.off", ellipsoid({3.0, 1.0, 0.7}, 3));

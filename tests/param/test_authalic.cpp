@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -352,6 +353,80 @@ TEST(AuthalicMapTest, InwardMeshIsMappedWithItsOrientationFixed) {
     EXPECT_TRUE(certify_spherical_map(mesh.mesh().F, r.points).bijective());
 }
 
+double worst_area(const DistortionMetrics& m) {
+    return std::max(m.area_distortion, m.area_distortion_object_weighted);
+}
+
+TEST(AuthalicMapTest, AnAreaTargetTheMapMissesLowersTheShapeWeightUntilMet) {
+    const GenusZeroMesh mesh(banana(3));
+    AuthalicOptions off;
+    off.area_target = 0.0;
+    const AuthalicResult base = authalic_map(mesh, off);
+    EXPECT_EQ(base.area_target_rounds, 0);
+    EXPECT_EQ(base.shape_weight, off.shape_weight);
+    ASSERT_TRUE(base.converged);
+    ASSERT_GT(worst_area(base.final_metrics), 1.001);
+    // A target halfway between the map's area distortion and none.
+    AuthalicOptions o;
+    o.area_target = 1.0 + 0.5 * (worst_area(base.final_metrics) - 1.0);
+    o.area_target_rounds = 4;
+    const AuthalicResult r = authalic_map(mesh, o);
+    ASSERT_GE(r.area_target_rounds, 1);
+    EXPECT_LE(r.area_target_rounds, 4);
+    EXPECT_DOUBLE_EQ(r.shape_weight, o.shape_weight / std::pow(3.0, r.area_target_rounds));
+    EXPECT_LE(worst_area(r.final_metrics), o.area_target);
+    EXPECT_TRUE(r.certificate.bijective());
+    EXPECT_EQ(r.final_metrics.flipped_triangles, 0u);
+    // The rounds go on from the first descent's map, whose iterations come first in the
+    // history; the history runs on, one entry an iteration, and falls throughout (a lighter
+    // angle term, which is never negative, gives the same map no more energy).
+    EXPECT_GT(r.iterations, base.iterations);
+    ASSERT_EQ(r.history.size(), static_cast<std::size_t>(r.iterations) + 1);
+    for (std::size_t i = 0; i < r.history.size(); ++i) {
+        EXPECT_EQ(r.history[i].iteration, static_cast<int>(i));
+        if (i > 0) EXPECT_LE(r.history[i].energy, r.history[i - 1].energy) << i;
+        if (i <= static_cast<std::size_t>(base.iterations)) {
+            EXPECT_EQ(r.history[i].energy, base.history[i].energy) << i;
+        }
+    }
+}
+
+TEST(AuthalicMapTest, AnAreaTargetTheMapMeetsChangesNothing) {
+    const GenusZeroMesh mesh(banana(2));
+    AuthalicOptions off;
+    off.area_target = 0.0;
+    AuthalicOptions loose;
+    loose.area_target = 2.0;
+    const AuthalicResult a = authalic_map(mesh, off);
+    const AuthalicResult b = authalic_map(mesh, loose);
+    EXPECT_EQ(b.area_target_rounds, 0);
+    EXPECT_EQ(a.points, b.points);
+    EXPECT_EQ(a.iterations, b.iterations);
+}
+
+TEST(AuthalicMapTest, AreaTargetRoundsStopAtTheirLimitAndTheIterationBudget) {
+    const GenusZeroMesh mesh(banana(3));
+    AuthalicOptions o;
+    o.area_target = 1.0;  // met only by a perfect map
+    o.area_target_rounds = 1;
+    const AuthalicResult one = authalic_map(mesh, o);
+    EXPECT_EQ(one.area_target_rounds, 1);
+    EXPECT_DOUBLE_EQ(one.shape_weight, o.shape_weight / 3.0);
+    // No iterations left after the first descent: no round, and the first descent's map.
+    AuthalicOptions off;
+    off.area_target = 0.0;
+    const AuthalicResult base = authalic_map(mesh, off);
+    o.max_iterations = base.iterations;
+    const AuthalicResult spent = authalic_map(mesh, o);
+    EXPECT_EQ(spent.area_target_rounds, 0);
+    EXPECT_EQ(spent.points, base.points);
+    // authalic_descent takes the rounds too, from the start it is given.
+    o.max_iterations = AuthalicOptions{}.max_iterations;
+    const AuthalicResult given = authalic_descent(mesh.mesh(), base.points, o);
+    EXPECT_EQ(given.area_target_rounds, 1);
+    EXPECT_LT(worst_area(given.final_metrics), worst_area(base.final_metrics));
+}
+
 TEST(AuthalicMapTest, OutOfRangeOptionsAreRefused) {
     const GenusZeroMesh mesh(icosphere(1));
     AuthalicOptions o;
@@ -359,6 +434,14 @@ TEST(AuthalicMapTest, OutOfRangeOptionsAreRefused) {
     EXPECT_THROW((void)authalic_map(mesh, o), InvalidArgumentError);
     o = {};
     o.window = 0;
+    EXPECT_THROW((void)authalic_map(mesh, o), InvalidArgumentError);
+    for (const double target : {-1.0, 0.5, std::nan("")}) {
+        o = {};
+        o.area_target = target;
+        EXPECT_THROW((void)authalic_map(mesh, o), InvalidArgumentError) << target;
+    }
+    o = {};
+    o.area_target_rounds = -1;
     EXPECT_THROW((void)authalic_map(mesh, o), InvalidArgumentError);
 }
 

@@ -53,12 +53,15 @@ void check_options(const AuthalicOptions& options, const std::string& function) 
     if (!(options.shape_weight >= 0.0) || options.max_iterations < 0 || options.memory < 0 ||
         !(options.tolerance >= 0.0) || options.window < 1 || !(options.max_step > 0.0) ||
         !(options.preconditioner_shift > 0.0) || options.gauss_newton_after < 0 ||
-        options.gauss_newton_refresh < 1 || options.gauss_newton_max_vertices < 0) {
+        options.gauss_newton_refresh < 1 || options.gauss_newton_max_vertices < 0 ||
+        !(options.area_target == 0.0 || options.area_target >= 1.0) ||
+        options.area_target_rounds < 0) {
         throw InvalidArgumentError(
             function +
             ": options out of range (shape_weight >= 0, max_iterations >= 0, "
             "memory >= 0, tolerance >= 0, window >= 1, max_step > 0, preconditioner_shift > 0, "
-            "gauss_newton_after >= 0, gauss_newton_refresh >= 1, gauss_newton_max_vertices >= 0)");
+            "gauss_newton_after >= 0, gauss_newton_refresh >= 1, gauss_newton_max_vertices >= 0, "
+            "area_target 0 or >= 1, area_target_rounds >= 0)");
     }
 }
 
@@ -82,6 +85,68 @@ bool uses_gauss_newton(const TriMesh& object, const AuthalicOptions& options) {
 void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
              const AuthalicOptions& options, const param_detail::SparseCholesky& metric,
              AuthalicResult& result, const std::string& function, bool with_metrics = true);
+
+/// The larger of Ca and Ca_obj, which the area target bounds.
+double worst_area_distortion(const DistortionMetrics& m) {
+    return std::max(m.area_distortion, m.area_distortion_object_weighted);
+}
+
+/// descend(), then the area target's rounds (AuthalicOptions::area_target): each from the last
+/// map, with a third of the last shape weight, on the same Sobolev metric (the object's alone),
+/// within what is left of max_iterations.
+void descend_to_area_target(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
+                            const AuthalicOptions& options,
+                            const param_detail::SparseCholesky& metric, AuthalicResult& result,
+                            const std::string& function) {
+    descend(object, energy, std::move(x), options, metric, result, function);
+    result.shape_weight = options.shape_weight;
+    if (!(options.area_target > 0.0)) return;
+    for (int round = 0; round < options.area_target_rounds; ++round) {
+        const double before = worst_area_distortion(result.final_metrics);
+        const int left = options.max_iterations - result.iterations;
+        // A descent that did not converge (its budget spent, or rounding) is not taken further,
+        // and a weight of 0 has no angle term left to give way.
+        if (!(before > options.area_target) || !result.converged || left <= 0 ||
+            !(result.shape_weight > 0.0)) {
+            return;
+        }
+        AuthalicOptions o = options;
+        o.shape_weight = result.shape_weight / 3.0;
+        o.max_iterations = left;
+        const int offset = result.iterations;
+        if (options.progress) {
+            o.progress = [&options, offset](const AuthalicProgress& p) {
+                options.progress({p.iteration + offset, p.energy});
+            };
+        }
+        const AuthalicEnergy lighter(object, o.shape_weight);
+        AuthalicResult next;
+        descend(object, lighter, result.points, o, metric, next, function);
+        result.seconds_optimise += next.seconds_optimise;
+        result.seconds_gauss_newton += next.seconds_gauss_newton;
+        // A round that does not lower the area distortion is undone: the map before it stands.
+        if (!(worst_area_distortion(next.final_metrics) < before)) return;
+        for (std::size_t k = 1; k < next.history.size(); ++k) {
+            AuthalicIteration it = next.history[k];
+            it.iteration += offset;
+            result.history.push_back(it);
+        }
+        result.points = std::move(next.points);
+        result.final_metrics = next.final_metrics;
+        result.certificate = next.certificate;
+        result.iterations += next.iterations;
+        result.converged = next.converged;
+        result.stop_reason = next.stop_reason;
+        result.folding_steps_refused += next.folding_steps_refused;
+        result.restarts += next.restarts;
+        result.gauss_newton_updates += next.gauss_newton_updates;
+        if (result.gauss_newton_refused.empty()) {
+            result.gauss_newton_refused = next.gauss_newton_refused;
+        }
+        result.shape_weight = o.shape_weight;
+        ++result.area_target_rounds;
+    }
+}
 
 }  // namespace
 
@@ -137,7 +202,8 @@ AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& op
     const param_detail::FactoredMetric factored = metric.get();
     result.seconds_factor = factored.seconds;
     result.seconds_factor_wait = seconds_since(t1);
-    descend(object, energy, std::move(x), options, *factored.factor, result, "authalic_map");
+    descend_to_area_target(object, energy, std::move(x), options, *factored.factor, result,
+                           "authalic_map");
     return result;
 }
 
@@ -159,8 +225,8 @@ AuthalicResult authalic_descent(const TriMesh& object, Vertices start,
         object, energy.object_areas(), options.preconditioner_shift, "authalic_descent");
     result.seconds_factor = factored.seconds;
     result.seconds_factor_wait = factored.seconds;
-    descend(object, energy, std::move(start), options, *factored.factor, result,
-            "authalic_descent");
+    descend_to_area_target(object, energy, std::move(start), options, *factored.factor, result,
+                           "authalic_descent");
     return result;
 }
 

@@ -87,6 +87,17 @@ struct AuthalicOptions {
     int gauss_newton_after = 80;
     int gauss_newton_refresh = 80;
     long gauss_newton_max_vertices = 20000;
+    /// Area first. If the converged map's area distortion (the larger of Ca, eq. 3 of Shen &
+    /// Makedon 2006, and Ca_obj) is above area_target, the descent goes on from that map with a
+    /// third of the shape weight, up to area_target_rounds times, until it is met; a round that
+    /// does not lower it is undone, and ends the rounds. 0 turns this off. The angle term trades
+    /// area for angles: where the map cannot be both, area preservation (what SPHARM's uniform
+    /// sampling of the sphere needs) comes first, as far as two rounds (a ninth of the weight)
+    /// allow. Measured on the meshes of ../shared above 1.03 (scratch driver): subiculum 1.046 ->
+    /// 1.024, Cs 2.39 -> 2.48; corrupted caudate 1.041 -> 1.027, Cs 1.83 -> 1.92; camel 1.078 ->
+    /// 1.028, Cs 3.37 -> 3.59; for 15-50% more time.
+    double area_target = 1.03;
+    int area_target_rounds = 2;
     AuthalicStart start_method = AuthalicStart::progressive;
     TutteMapOptions start;
     /// Options of the progressive start (its shape_weight is this shape_weight).
@@ -119,8 +130,14 @@ struct AuthalicResult {
     DistortionMetrics initial_metrics;  ///< of the start
     DistortionMetrics final_metrics;
     MapCertificate certificate;  ///< of the result (always bijective)
+    /// The iterations of every descent in order, numbered on across the area target's rounds
+    /// (each round's energy has that round's shape weight).
     std::vector<AuthalicIteration> history;
-    int iterations = 0;
+    int iterations = 0;  ///< over all rounds
+    /// Rounds the area target added (AuthalicOptions::area_target), and the shape weight the
+    /// result was descended with last.
+    int area_target_rounds = 0;
+    double shape_weight = 0.0;
     bool converged = false;  ///< the tolerance was met, or the descent stalled (stop_reason)
     /// Why the descent stopped: "tolerance" (converged), "stall" (the energy fell by less than
     /// 1e-6 of itself over the window; also converged), "max_iterations", "no_decrease" (the
