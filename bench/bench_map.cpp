@@ -13,8 +13,8 @@
 //   cald       seconds, final Ca / Cs / flips of the map of the input mesh (final_input_metrics)
 //   ablations  (unless --no-ablations) with --method cald, Ca of the initial map, of the map
 //              without global smoothing and of the map without local smoothing; with --method
-//              authalic, the authalic map with the Sobolev metric throughout (no Gauss-Newton
-//              metric, authalic.h): its seconds, iterations, Ca and Cs, and its seconds over the
+//              authalic, the authalic map without its area target (area_target = 0,
+//              authalic.h): its seconds, iterations, Ca and Cs, and its seconds over the
 //              default's (both run twice, alternating, mesh by mesh, and keep the faster time)
 //   reference  the original CALD's Ca / Ca_obj / Cs / seconds, SEM's Ca / Ca_obj / Cs / flips /
 //              seconds, "-" for a mesh they were not measured on
@@ -137,11 +137,13 @@ const Column kColumns[] = {
     {"authalic_flips", "A_fl", "authalic flips", 4, Group::authalic},
     {"authalic_certified", "A_crt", "authalic certified", 5, Group::authalic},
     {"authalic_gauss_newton_updates", "A_gn", "authalic Gauss-Newton updates", 4, Group::authalic},
-    {"sobolev_seconds", "So_s", "Sobolev-only s", 6, Group::authalic_ablations},
-    {"sobolev_iterations", "So_it", "Sobolev-only it", 5, Group::authalic_ablations},
-    {"sobolev_ca", "So_Ca", "Sobolev-only Ca", 6, Group::authalic_ablations},
-    {"sobolev_cs", "So_Cs", "Sobolev-only Cs", 6, Group::authalic_ablations},
-    {"speedup_over_sobolev", "xSo", "speed-up over Sobolev-only", 6, Group::authalic_ablations},
+    {"authalic_area_target_rounds", "A_rnd", "authalic area target rounds", 5, Group::authalic},
+    {"untargeted_seconds", "nT_s", "no area target s", 6, Group::authalic_ablations},
+    {"untargeted_iterations", "nT_it", "no area target it", 5, Group::authalic_ablations},
+    {"untargeted_ca", "nT_Ca", "no area target Ca", 6, Group::authalic_ablations},
+    {"untargeted_cs", "nT_Cs", "no area target Cs", 6, Group::authalic_ablations},
+    {"speedup_over_untargeted", "xnT", "speed-up over no area target", 6,
+     Group::authalic_ablations},
     {"cald_seconds", "C_s", "CALD s", 7, Group::cald},
     {"cald_ca", "C_Ca", "CALD Ca", 6, Group::cald},
     {"cald_cs", "C_Cs", "CALD Cs", 6, Group::cald},
@@ -203,6 +205,7 @@ struct AuthalicFigures {
     bool converged = false, certified = false;
     double seconds = 0.0;
     int gauss_newton_updates = 0;
+    int area_target_rounds = 0;
 };
 
 struct CaldFigures {
@@ -215,7 +218,7 @@ struct Row {
     std::string name;
     long vertices = 0;
     std::optional<AuthalicFigures> authalic;
-    std::optional<AuthalicFigures> sobolev;  ///< the ablation: the Sobolev metric throughout
+    std::optional<AuthalicFigures> untargeted;  ///< the ablation: no area target
     std::optional<CaldFigures> cald;
 };
 
@@ -252,13 +255,14 @@ std::map<std::string, Cell> cells(const Row& row, const Table& orig, const Table
         c["authalic_flips"] = integer(static_cast<long long>(f.flipped_triangles));
         c["authalic_certified"] = flag(r.certified);
         c["authalic_gauss_newton_updates"] = integer(r.gauss_newton_updates);
-        if (row.sobolev) {
-            const auto& so = *row.sobolev;
-            c["sobolev_seconds"] = fixed(so.seconds, 2);
-            c["sobolev_iterations"] = integer(so.iterations);
-            c["sobolev_ca"] = fixed(so.final_metrics.area_distortion, 3);
-            c["sobolev_cs"] = fixed(so.final_metrics.length_distortion, 3);
-            c["speedup_over_sobolev"] = times(so.seconds / r.seconds);
+        c["authalic_area_target_rounds"] = integer(r.area_target_rounds);
+        if (row.untargeted) {
+            const auto& nt = *row.untargeted;
+            c["untargeted_seconds"] = fixed(nt.seconds, 2);
+            c["untargeted_iterations"] = integer(nt.iterations);
+            c["untargeted_ca"] = fixed(nt.final_metrics.area_distortion, 3);
+            c["untargeted_cs"] = fixed(nt.final_metrics.length_distortion, 3);
+            c["speedup_over_untargeted"] = times(nt.seconds / r.seconds);
         }
         if (sem_ca) {
             c["authalic_ca_over_sem"] = fixed(f.area_distortion / *sem_ca, 3);
@@ -316,9 +320,13 @@ std::vector<std::string> summary(const std::vector<Row>& rows, const Options& op
     if (options.method != Method::cald) {
         int certified = 0, with_sem = 0, beats_sem = 0, faster_than_sem = 0, with_orig = 0,
             cs_orig = 0, both = 0, cs_cald = 0;
-        int ablated = 0, faster_than_sobolev = 0, ca_vs_sobolev = 0, cs_vs_sobolev = 0;
-        long iterations = 0, sobolev_iterations = 0;
-        double sobolev_seconds = 0.0;
+        // The area target (authalic.h) bounds the larger of Ca and Ca_obj; the shared meshes
+        // named med_ are the anatomical ones.
+        const double target = cald::AuthalicOptions{}.area_target;
+        int within_target = 0, anatomical = 0, anatomical_within = 0;
+        int ablated = 0, faster_than_untargeted = 0, ca_vs_untargeted = 0, cs_vs_untargeted = 0;
+        long iterations = 0, untargeted_iterations = 0;
+        double untargeted_seconds = 0.0;
         std::vector<double> ca;
         double seconds = 0.0, worst = 0.0;
         std::string worst_name;
@@ -332,6 +340,13 @@ std::vector<std::string> summary(const std::vector<Row>& rows, const Options& op
             }
             seconds += row.authalic->seconds;
             iterations += row.authalic->iterations;
+            const bool within =
+                round3(std::max(f.area_distortion, f.area_distortion_object_weighted)) <= target;
+            within_target += within;
+            if (row.name.rfind("med_", 0) == 0) {
+                ++anatomical;
+                anatomical_within += within;
+            }
             if (const auto s = lookup(sem, row.name, "ca")) {
                 ++with_sem;
                 beats_sem += round3(f.area_distortion) < *s;
@@ -339,16 +354,16 @@ std::vector<std::string> summary(const std::vector<Row>& rows, const Options& op
             if (const auto s = lookup(sem, row.name, "seconds")) {
                 faster_than_sem += row.authalic->seconds < *s;
             }
-            if (row.sobolev) {
-                const auto& so = *row.sobolev;
+            if (row.untargeted) {
+                const auto& nt = *row.untargeted;
                 ++ablated;
-                sobolev_seconds += so.seconds;
-                sobolev_iterations += so.iterations;
-                faster_than_sobolev += row.authalic->seconds < so.seconds;
-                ca_vs_sobolev +=
-                    round3(f.area_distortion) <= round3(so.final_metrics.area_distortion);
-                cs_vs_sobolev +=
-                    round3(f.length_distortion) <= round3(so.final_metrics.length_distortion);
+                untargeted_seconds += nt.seconds;
+                untargeted_iterations += nt.iterations;
+                faster_than_untargeted += row.authalic->seconds < nt.seconds;
+                ca_vs_untargeted +=
+                    round3(f.area_distortion) <= round3(nt.final_metrics.area_distortion);
+                cs_vs_untargeted +=
+                    round3(f.length_distortion) <= round3(nt.final_metrics.length_distortion);
             }
             if (const auto s = lookup(orig, row.name, "cald_cs")) {
                 ++with_orig;
@@ -376,16 +391,21 @@ std::vector<std::string> summary(const std::vector<Row>& rows, const Options& op
             lines.emplace_back(line);
         }
         std::snprintf(line, sizeof line,
+                      "authalic: Ca and Ca_obj within the area target %.2f on %d of %zu; on the "
+                      "anatomical (med_) meshes on %d of %d",
+                      target, within_target, rows.size(), anatomical_within, anatomical);
+        lines.emplace_back(line);
+        std::snprintf(line, sizeof line,
                       "authalic: %.2f s and %ld iterations in total; faster than SEM on %d of %d",
                       seconds, iterations, faster_than_sem, with_sem);
         lines.emplace_back(line);
         if (ablated > 0) {
             std::snprintf(line, sizeof line,
-                          "Sobolev-only: %.2f s and %ld iterations in total (%.2fx the default's "
+                          "no area target: %.2f s and %ld iterations in total (%.2fx the default's "
                           "time); the default is faster on %d of %d, its Ca no worse on %d, its "
                           "Cs no worse on %d",
-                          sobolev_seconds, sobolev_iterations, sobolev_seconds / seconds,
-                          faster_than_sobolev, ablated, ca_vs_sobolev, cs_vs_sobolev);
+                          untargeted_seconds, untargeted_iterations, untargeted_seconds / seconds,
+                          faster_than_untargeted, ablated, ca_vs_untargeted, cs_vs_untargeted);
             lines.emplace_back(line);
         }
     }
@@ -546,16 +566,17 @@ int main(int argc, char** argv) {
                     const cald::AuthalicResult r = cald::authalic_map(mesh, o);
                     const double seconds = seconds_since(start);
                     if (!figures || seconds < figures->seconds) {
-                        figures = AuthalicFigures{r.final_metrics, r.iterations,
-                                                  r.converged,     r.certificate.bijective(),
-                                                  seconds,         r.gauss_newton_updates};
+                        figures = AuthalicFigures{
+                            r.final_metrics,           r.iterations, r.converged,
+                            r.certificate.bijective(), seconds,      r.gauss_newton_updates,
+                            r.area_target_rounds};
                     }
                 };
-                cald::AuthalicOptions sobolev;
-                sobolev.gauss_newton_max_vertices = 0;
+                cald::AuthalicOptions untargeted;
+                untargeted.area_target = 0.0;
                 for (int run = 0; run < runs; ++run) {
                     timed({}, row.authalic);
-                    if (run_authalic_ablations) timed(sobolev, row.sobolev);
+                    if (run_authalic_ablations) timed(untargeted, row.untargeted);
                 }
             }
             if (run_cald) {

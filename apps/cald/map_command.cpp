@@ -90,15 +90,18 @@ int run_map_command(MapOptions& options) {
         a.length_distortion, a.worst_length_distortion, a.flipped_triangles, b.area_distortion,
         b.area_distortion_object_weighted, b.length_distortion, b.worst_length_distortion,
         b.flipped_triangles, request.output, elapsed());
-    if (run.authalic.area_target_rounds > 0) {
-        const double worst = std::max(run.authalic.final_metrics.area_distortion,
-                                      run.authalic.final_metrics.area_distortion_object_weighted);
+    const AuthalicResult& au = run.authalic;
+    if (au.area_target_rounds > 0) {
         std::cout << fmt::format(
-            "  --area-target {}: {}, shape weight lowered to {:.4g} in {} round{}\n",
-            request.authalic.area_target,
-            worst <= request.authalic.area_target ? "met" : "not met (angles kept the rest)",
-            run.authalic.shape_weight, run.authalic.area_target_rounds,
-            run.authalic.area_target_rounds == 1 ? "" : "s");
+            "  --area-target {}: met, shape weight lowered to {:.4g} in {} round{}\n",
+            request.authalic.area_target, au.shape_weight, au.area_target_rounds,
+            au.area_target_rounds == 1 ? "" : "s");
+    } else if (au.area_target_rounds_undone > 0) {
+        std::cout << fmt::format(
+            "  --area-target {}: not met in {} round{} of a lighter angle term; the map keeps "
+            "its angles (Ca and Ca_obj as above)\n",
+            request.authalic.area_target, au.area_target_rounds_undone,
+            au.area_target_rounds_undone == 1 ? "" : "s");
     }
     return exit_ok;
 }

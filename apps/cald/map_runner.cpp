@@ -183,6 +183,7 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
         j["gauss_newton_updates"] = a.gauss_newton_updates;
         j["area_target"] = {{"target", request.authalic.area_target},
                             {"rounds", a.area_target_rounds},
+                            {"rounds_undone", a.area_target_rounds_undone},
                             {"shape_weight", a.shape_weight},
                             {"met", request.authalic.area_target == 0.0 ||
                                         std::max(a.final_metrics.area_distortion,

@@ -2,10 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <utility>
 
 #include "cald/core/shapes.h"
 #include "cald/io/mesh_io.h"
@@ -215,21 +217,40 @@ TEST(CliTest, MapReportsTheGaussNewtonMetricsUpdates) {
     EXPECT_TRUE(on.at("bijectivity").at("certified").get<bool>());
 }
 
-TEST(CliTest, MapAreaTargetLowersTheShapeWeightAndSaysSo) {
+TEST(CliTest, MapAreaTargetLowersTheShapeWeightOrSaysWhyNot) {
     const test::TempDir dir;
     write_mesh(dir / "e.off", ellipsoid({3.0, 1.0, 0.7}, 3));
-    // 1.0 is met only by a perfect map: the one round allowed is taken.
-    const Outcome r = cald(
-        "map -q --area-target 1 --area-target-rounds 1 " + quote((dir / "e.off").string()) +
-        " -o " + quote((dir / "s.off").string()) + " --report " + quote((dir / "r.json").string()));
-    ASSERT_EQ(r.code, 0) << r.err;
-    EXPECT_NE(r.out.find("--area-target 1: not met"), std::string::npos) << r.out;
-    const auto j = nlohmann::json::parse(slurp(dir / "r.json"));
-    EXPECT_EQ(j.at("area_target").at("rounds").get<int>(), 1);
-    EXPECT_DOUBLE_EQ(j.at("area_target").at("shape_weight").get<double>(), 0.01 / 3.0);
-    EXPECT_FALSE(j.at("area_target").at("met").get<bool>());
-    EXPECT_EQ(j.at("options").at("area_target").get<double>(), 1.0);
-    EXPECT_TRUE(j.at("bijectivity").at("certified").get<bool>());
+    const auto run = [&](const std::string& args, const std::string& name) {
+        const Outcome r = cald("map -q " + args + " " + quote((dir / "e.off").string()) + " -o " +
+                               quote((dir / (name + ".off")).string()) + " --report " +
+                               quote((dir / (name + ".json")).string()));
+        EXPECT_EQ(r.code, 0) << r.err;
+        return std::pair{r.out, nlohmann::json::parse(slurp(dir / (name + ".json")))};
+    };
+    const auto [off_out, off] = run("--area-target 0", "off");
+    const double worst =
+        std::max(off.at("final").at("area_distortion").get<double>(),
+                 off.at("final").at("area_distortion_object_weighted").get<double>());
+    ASSERT_GT(worst, 1.001);
+    EXPECT_EQ(off_out.find("--area-target"), std::string::npos) << off_out;
+    // A target halfway to none is met with a lighter angle term.
+    const auto [met_out, met] = run(
+        "--area-target " + std::to_string(1.0 + 0.5 * (worst - 1.0)) + " --area-target-rounds 5",
+        "met");
+    EXPECT_NE(met_out.find(": met, shape weight lowered"), std::string::npos) << met_out;
+    EXPECT_GE(met.at("area_target").at("rounds").get<int>(), 1);
+    EXPECT_LT(met.at("area_target").at("shape_weight").get<double>(), 0.01);
+    EXPECT_TRUE(met.at("area_target").at("met").get<bool>());
+    EXPECT_TRUE(met.at("bijectivity").at("certified").get<bool>());
+    // 1 is met only by a perfect map: the one round allowed is tried, and undone.
+    const auto [missed_out, missed] = run("--area-target 1 --area-target-rounds 1", "missed");
+    EXPECT_NE(missed_out.find("--area-target 1: not met in 1 round"), std::string::npos)
+        << missed_out;
+    EXPECT_EQ(missed.at("area_target").at("rounds").get<int>(), 0);
+    EXPECT_EQ(missed.at("area_target").at("rounds_undone").get<int>(), 1);
+    EXPECT_FALSE(missed.at("area_target").at("met").get<bool>());
+    EXPECT_EQ(missed.at("options").at("area_target").get<double>(), 1.0);
+    EXPECT_EQ(missed.at("final"), off.at("final"));
     // Below 1 (no map has less area distortion than none) is a usage error, and nothing is
     // written.
     const Outcome bad = cald("map -q --area-target 0.5 " + quote((dir / "e.off").string()) +

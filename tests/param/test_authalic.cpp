@@ -384,7 +384,9 @@ TEST(AuthalicMapTest, AnAreaTargetTheMapMissesLowersTheShapeWeightUntilMet) {
     ASSERT_EQ(r.history.size(), static_cast<std::size_t>(r.iterations) + 1);
     for (std::size_t i = 0; i < r.history.size(); ++i) {
         EXPECT_EQ(r.history[i].iteration, static_cast<int>(i));
-        if (i > 0) EXPECT_LE(r.history[i].energy, r.history[i - 1].energy) << i;
+        if (i > 0) {
+            EXPECT_LE(r.history[i].energy, r.history[i - 1].energy) << i;
+        }
         if (i <= static_cast<std::size_t>(base.iterations)) {
             EXPECT_EQ(r.history[i].energy, base.history[i].energy) << i;
         }
@@ -404,27 +406,44 @@ TEST(AuthalicMapTest, AnAreaTargetTheMapMeetsChangesNothing) {
     EXPECT_EQ(a.iterations, b.iterations);
 }
 
-TEST(AuthalicMapTest, AreaTargetRoundsStopAtTheirLimitAndTheIterationBudget) {
+TEST(AuthalicMapTest, AreaTargetRoundsThatEndShortOfItAreUndone) {
     const GenusZeroMesh mesh(banana(3));
-    AuthalicOptions o;
-    o.area_target = 1.0;  // met only by a perfect map
-    o.area_target_rounds = 1;
-    const AuthalicResult one = authalic_map(mesh, o);
-    EXPECT_EQ(one.area_target_rounds, 1);
-    EXPECT_DOUBLE_EQ(one.shape_weight, o.shape_weight / 3.0);
-    // No iterations left after the first descent: no round, and the first descent's map.
     AuthalicOptions off;
     off.area_target = 0.0;
     const AuthalicResult base = authalic_map(mesh, off);
+    AuthalicOptions o;
+    o.area_target = 1.0;  // met only by a perfect map
+    o.area_target_rounds = 1;
+    const AuthalicResult missed = authalic_map(mesh, o);
+    EXPECT_EQ(missed.area_target_rounds, 0);
+    EXPECT_EQ(missed.area_target_rounds_undone, 1);
+    EXPECT_EQ(missed.shape_weight, o.shape_weight);
+    EXPECT_EQ(missed.points, base.points);
+    EXPECT_EQ(missed.iterations, base.iterations);
+    EXPECT_EQ(missed.history.size(), base.history.size());
+    EXPECT_EQ(missed.final_metrics.length_distortion, base.final_metrics.length_distortion);
+    EXPECT_TRUE(missed.certificate.bijective());
+}
+
+TEST(AuthalicMapTest, AreaTargetRoundsStopAtTheIterationBudgetAndRunFromAGivenStart) {
+    const GenusZeroMesh mesh(banana(3));
+    AuthalicOptions off;
+    off.area_target = 0.0;
+    const AuthalicResult base = authalic_map(mesh, off);
+    AuthalicOptions o;
+    o.area_target = 1.0 + 0.5 * (worst_area(base.final_metrics) - 1.0);
+    o.area_target_rounds = 4;
+    // No iterations left after the first descent: no round, and the first descent's map.
     o.max_iterations = base.iterations;
     const AuthalicResult spent = authalic_map(mesh, o);
     EXPECT_EQ(spent.area_target_rounds, 0);
+    EXPECT_EQ(spent.area_target_rounds_undone, 0);
     EXPECT_EQ(spent.points, base.points);
     // authalic_descent takes the rounds too, from the start it is given.
     o.max_iterations = AuthalicOptions{}.max_iterations;
     const AuthalicResult given = authalic_descent(mesh.mesh(), base.points, o);
-    EXPECT_EQ(given.area_target_rounds, 1);
-    EXPECT_LT(worst_area(given.final_metrics), worst_area(base.final_metrics));
+    EXPECT_GE(given.area_target_rounds, 1);
+    EXPECT_LE(worst_area(given.final_metrics), o.area_target);
 }
 
 TEST(AuthalicMapTest, OutOfRangeOptionsAreRefused) {

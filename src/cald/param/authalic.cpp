@@ -93,23 +93,26 @@ double worst_area_distortion(const DistortionMetrics& m) {
 
 /// descend(), then the area target's rounds (AuthalicOptions::area_target): each from the last
 /// map, with a third of the last shape weight, on the same Sobolev metric (the object's alone),
-/// within what is left of max_iterations.
+/// within what is left of max_iterations. Rounds that end short of the target are undone.
 void descend_to_area_target(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
                             const AuthalicOptions& options,
                             const param_detail::SparseCholesky& metric, AuthalicResult& result,
                             const std::string& function) {
     descend(object, energy, std::move(x), options, metric, result, function);
     result.shape_weight = options.shape_weight;
-    if (!(options.area_target > 0.0)) return;
+    const double target = options.area_target;
+    // A descent that did not converge (its budget spent, or rounding) is not taken further, and
+    // a weight of 0 has no angle term left to give way.
+    if (!(target > 0.0) || options.area_target_rounds == 0 ||
+        !(worst_area_distortion(result.final_metrics) > target) || !result.converged ||
+        !(result.shape_weight > 0.0)) {
+        return;
+    }
+    AuthalicResult first = result;
     for (int round = 0; round < options.area_target_rounds; ++round) {
         const double before = worst_area_distortion(result.final_metrics);
         const int left = options.max_iterations - result.iterations;
-        // A descent that did not converge (its budget spent, or rounding) is not taken further,
-        // and a weight of 0 has no angle term left to give way.
-        if (!(before > options.area_target) || !result.converged || left <= 0 ||
-            !(result.shape_weight > 0.0)) {
-            return;
-        }
+        if (!(before > target) || !result.converged || left <= 0) break;
         AuthalicOptions o = options;
         o.shape_weight = result.shape_weight / 3.0;
         o.max_iterations = left;
@@ -124,8 +127,9 @@ void descend_to_area_target(const TriMesh& object, const AuthalicEnergy& energy,
         descend(object, lighter, result.points, o, metric, next, function);
         result.seconds_optimise += next.seconds_optimise;
         result.seconds_gauss_newton += next.seconds_gauss_newton;
-        // A round that does not lower the area distortion is undone: the map before it stands.
-        if (!(worst_area_distortion(next.final_metrics) < before)) return;
+        ++result.area_target_rounds;
+        // A round that does not lower the area distortion ends the rounds.
+        if (!(worst_area_distortion(next.final_metrics) < before)) break;
         for (std::size_t k = 1; k < next.history.size(); ++k) {
             AuthalicIteration it = next.history[k];
             it.iteration += offset;
@@ -144,8 +148,17 @@ void descend_to_area_target(const TriMesh& object, const AuthalicEnergy& energy,
             result.gauss_newton_refused = next.gauss_newton_refused;
         }
         result.shape_weight = o.shape_weight;
-        ++result.area_target_rounds;
     }
+    if (worst_area_distortion(result.final_metrics) <= target) return;
+    // Short of the target: the angles are not given up for nothing, and the first descent's
+    // map stands (a limbed knight kept Ca 1.083 and Cs 2.905 rather than 1.046 and 3.085, above
+    // the length distortion of the CALD map, 3.011).
+    const int tried = result.area_target_rounds;
+    const double seconds = result.seconds_optimise, seconds_gn = result.seconds_gauss_newton;
+    result = std::move(first);
+    result.seconds_optimise = seconds;
+    result.seconds_gauss_newton = seconds_gn;
+    result.area_target_rounds_undone = tried;
 }
 
 }  // namespace

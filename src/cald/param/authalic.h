@@ -89,13 +89,14 @@ struct AuthalicOptions {
     long gauss_newton_max_vertices = 20000;
     /// Area first. If the converged map's area distortion (the larger of Ca, eq. 3 of Shen &
     /// Makedon 2006, and Ca_obj) is above area_target, the descent goes on from that map with a
-    /// third of the shape weight, up to area_target_rounds times, until it is met; a round that
-    /// does not lower it is undone, and ends the rounds. 0 turns this off. The angle term trades
-    /// area for angles: where the map cannot be both, area preservation (what SPHARM's uniform
-    /// sampling of the sphere needs) comes first, as far as two rounds (a ninth of the weight)
-    /// allow. Measured on the meshes of ../shared above 1.03 (scratch driver): subiculum 1.046 ->
-    /// 1.024, Cs 2.39 -> 2.48; corrupted caudate 1.041 -> 1.027, Cs 1.83 -> 1.92; camel 1.078 ->
-    /// 1.028, Cs 3.37 -> 3.59; for 15-50% more time.
+    /// third of the shape weight, up to area_target_rounds times, until it is met (a round that
+    /// does not lower it ends the rounds). If they end short of it, they are undone: the first
+    /// descent's map is returned, its angles not given up for nothing. 0 turns this off. The
+    /// angle term trades area for angles; where the map cannot be both, area preservation (what
+    /// SPHARM's uniform sampling of the sphere needs) comes first, as far as two rounds (a ninth
+    /// of the weight) reach the target. On the shared meshes up to 15k vertices (bench_map): the
+    /// subiculum 1.046 -> 1.024, Cs 2.39 -> 2.48; the corrupted caudate 1.041 -> 1.027, Cs 1.83 ->
+    /// 1.92; camel 1.078 -> 1.028, Cs 3.37 -> 3.59; dino and the knight (1.086, 1.083) undone.
     double area_target = 1.03;
     int area_target_rounds = 2;
     AuthalicStart start_method = AuthalicStart::progressive;
@@ -134,9 +135,11 @@ struct AuthalicResult {
     /// (each round's energy has that round's shape weight).
     std::vector<AuthalicIteration> history;
     int iterations = 0;  ///< over all rounds
-    /// Rounds the area target added (AuthalicOptions::area_target), and the shape weight the
-    /// result was descended with last.
+    /// Rounds the area target added to the result (AuthalicOptions::area_target), rounds it
+    /// tried and undid (they ended short of it), and the shape weight the result was descended
+    /// with last.
     int area_target_rounds = 0;
+    int area_target_rounds_undone = 0;
     double shape_weight = 0.0;
     bool converged = false;  ///< the tolerance was met, or the descent stalled (stop_reason)
     /// Why the descent stopped: "tolerance" (converged), "stall" (the energy fell by less than
