@@ -341,7 +341,7 @@ std::vector<std::string> summary(const std::vector<Row>& rows, const Options& op
             seconds += row.authalic->seconds;
             iterations += row.authalic->iterations;
             const bool within =
-                round3(std::max(f.area_distortion, f.area_distortion_object_weighted)) <= target;
+                std::max(f.area_distortion, f.area_distortion_object_weighted) <= target;
             within_target += within;
             if (row.name.rfind("med_", 0) == 0) {
                 ++anatomical;

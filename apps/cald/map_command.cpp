@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <initializer_list>
 #include <iostream>
@@ -91,17 +92,25 @@ int run_map_command(MapOptions& options) {
         b.area_distortion_object_weighted, b.length_distortion, b.worst_length_distortion,
         b.flipped_triangles, request.output, elapsed());
     const AuthalicResult& au = run.authalic;
-    if (au.area_target_rounds > 0) {
-        std::cout << fmt::format(
-            "  --area-target {}: met, shape weight lowered to {:.4g} in {} round{}\n",
-            request.authalic.area_target, au.shape_weight, au.area_target_rounds,
-            au.area_target_rounds == 1 ? "" : "s");
-    } else if (au.area_target_rounds_undone > 0) {
-        std::cout << fmt::format(
-            "  --area-target {}: not met in {} round{} of a lighter angle term; the map keeps "
-            "its angles (Ca and Ca_obj as above)\n",
-            request.authalic.area_target, au.area_target_rounds_undone,
-            au.area_target_rounds_undone == 1 ? "" : "s");
+    const double target = request.authalic.area_target;
+    if (request.method == "authalic" && target > 0.0 && !request.cald.init_only) {
+        const double worst = std::max(au.final_metrics.area_distortion,
+                                      au.final_metrics.area_distortion_object_weighted);
+        if (au.area_target_rounds > 0) {
+            std::cout << fmt::format(
+                "  --area-target {}: met, shape weight lowered to {:.4g} in {} round{}\n", target,
+                au.shape_weight, au.area_target_rounds, au.area_target_rounds == 1 ? "" : "s");
+        } else if (au.area_target_rounds_undone > 0) {
+            std::cout << fmt::format(
+                "  --area-target {}: not met in {} round{} of a lighter angle term; the map "
+                "keeps its angles (Ca and Ca_obj as above)\n",
+                target, au.area_target_rounds_undone, au.area_target_rounds_undone == 1 ? "" : "s");
+        } else if (worst > target) {
+            std::cout << fmt::format(
+                "  --area-target {}: not met, and no round tried: the descent did not converge "
+                "({}); a larger --max-iterations lets it\n",
+                target, au.stop_reason);
+        }
     }
     return exit_ok;
 }
@@ -156,8 +165,9 @@ void add_map_command(CLI::App& app, Action& action) {
     cmd->add_option("--gauss-newton-after", au.gauss_newton_after,
                     "authalic: after this many iterations, precondition with the energy's "
                     "Gauss-Newton Hessian, refactored as the map moves, instead of the object's "
-                    "Laplacian (meshes up to 20k vertices; a value at or above --max-iterations "
-                    "keeps the Laplacian)")
+                    "Laplacian; after 20 where the energy is still above 0.3 and that Hessian is "
+                    "cheap to factor (meshes up to 20k vertices; a value at or above "
+                    "--max-iterations keeps the Laplacian)")
         ->check(CLI::Range(0, 1000000))
         ->capture_default_str();
     cmd->add_option("--area-target", au.area_target,
@@ -166,8 +176,12 @@ void add_map_command(CLI::App& app, Action& action) {
                     "--area-target-rounds times: area before angles (0: off)")
         ->check(CLI::Validator(
             [](const std::string& value) -> std::string {
-                const double v = std::strtod(value.c_str(), nullptr);
-                return v == 0.0 || v >= 1.0 ? "" : "must be 0 (off) or at least 1, not " + value;
+                char* end = nullptr;
+                const double v = std::strtod(value.c_str(), &end);
+                const bool number = !value.empty() && end == value.c_str() + value.size();
+                return number && (v == 0.0 || (v >= 1.0 && std::isfinite(v)))
+                           ? ""
+                           : "must be 0 (off) or a number at least 1, not '" + value + "'";
             },
             "0 or >= 1"))
         ->capture_default_str();

@@ -181,14 +181,16 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
                             {"degree", a.certificate.degree},
                             {"total_area", a.certificate.total_area}};
         j["gauss_newton_updates"] = a.gauss_newton_updates;
-        j["area_target"] = {{"target", request.authalic.area_target},
+        // "met" is null where the target is off.
+        const double target = request.authalic.area_target;
+        const double worst = std::max(a.final_metrics.area_distortion,
+                                      a.final_metrics.area_distortion_object_weighted);
+        j["area_target"] = {{"target", target},
                             {"rounds", a.area_target_rounds},
                             {"rounds_undone", a.area_target_rounds_undone},
                             {"shape_weight", a.shape_weight},
-                            {"met", request.authalic.area_target == 0.0 ||
-                                        std::max(a.final_metrics.area_distortion,
-                                                 a.final_metrics.area_distortion_object_weighted) <=
-                                            request.authalic.area_target}};
+                            {"met", target > 0.0 ? nlohmann::ordered_json(worst <= target)
+                                                 : nlohmann::ordered_json()}};
         if (!a.gauss_newton_refused.empty()) j["gauss_newton_refused"] = a.gauss_newton_refused;
         j["guards"] = {{"folding_steps_refused", a.folding_steps_refused},
                        {"restarts", a.restarts},

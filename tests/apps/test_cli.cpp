@@ -258,7 +258,16 @@ TEST(CliTest, MapAreaTargetLowersTheShapeWeightOrSaysWhyNot) {
     EXPECT_EQ(bad.code, 1);
     EXPECT_NE(bad.err.find("--area-target"), std::string::npos) << bad.err;
     EXPECT_NE(bad.err.find("at least 1"), std::string::npos) << bad.err;
+    for (const char* value : {"abc", "inf", "1.5x"}) {
+        const Outcome worse =
+            cald(std::string("map -q --area-target ") + value + " " +
+                 quote((dir / "e.off").string()) + " -o " + quote((dir / "t.off").string()));
+        EXPECT_EQ(worse.code, 1) << value;
+        EXPECT_NE(worse.err.find("--area-target"), std::string::npos) << worse.err;
+    }
     EXPECT_FALSE(std::filesystem::exists(dir / "t.off"));
+    // Off, the report's verdict is null.
+    EXPECT_TRUE(off.at("area_target").at("met").is_null());
 }
 
 TEST(CliTest, MapWithTheProgressiveStartSaysSoInTheReport) {

@@ -402,6 +402,7 @@ TEST(AuthalicMapTest, AnAreaTargetTheMapMeetsChangesNothing) {
     const AuthalicResult a = authalic_map(mesh, off);
     const AuthalicResult b = authalic_map(mesh, loose);
     EXPECT_EQ(b.area_target_rounds, 0);
+    EXPECT_EQ(b.area_target_rounds_undone, 0);
     EXPECT_EQ(a.points, b.points);
     EXPECT_EQ(a.iterations, b.iterations);
 }
@@ -439,6 +440,15 @@ TEST(AuthalicMapTest, AreaTargetRoundsStopAtTheIterationBudgetAndRunFromAGivenSt
     EXPECT_EQ(spent.area_target_rounds, 0);
     EXPECT_EQ(spent.area_target_rounds_undone, 0);
     EXPECT_EQ(spent.points, base.points);
+    // A round cut short by the budget has not converged: it is undone, and the result is the
+    // first descent's, converged.
+    o.max_iterations = base.iterations + 3;
+    const AuthalicResult cut = authalic_map(mesh, o);
+    EXPECT_EQ(cut.area_target_rounds, 0);
+    EXPECT_EQ(cut.area_target_rounds_undone, 1);
+    EXPECT_EQ(cut.points, base.points);
+    EXPECT_TRUE(cut.converged);
+    EXPECT_EQ(cut.stop_reason, base.stop_reason);
     // authalic_descent takes the rounds too, from the start it is given.
     o.max_iterations = AuthalicOptions{}.max_iterations;
     const AuthalicResult given = authalic_descent(mesh.mesh(), base.points, o);
@@ -454,13 +464,19 @@ TEST(AuthalicMapTest, OutOfRangeOptionsAreRefused) {
     o = {};
     o.window = 0;
     EXPECT_THROW((void)authalic_map(mesh, o), InvalidArgumentError);
-    for (const double target : {-1.0, 0.5, std::nan("")}) {
+    for (const double target : {-1.0, 0.5, std::nan(""), std::numeric_limits<double>::infinity()}) {
         o = {};
         o.area_target = target;
         EXPECT_THROW((void)authalic_map(mesh, o), InvalidArgumentError) << target;
     }
     o = {};
     o.area_target_rounds = -1;
+    EXPECT_THROW((void)authalic_map(mesh, o), InvalidArgumentError);
+    o = {};
+    o.gauss_newton_early_after = -1;
+    EXPECT_THROW((void)authalic_map(mesh, o), InvalidArgumentError);
+    o = {};
+    o.gauss_newton_early_energy = std::nan("");
     EXPECT_THROW((void)authalic_map(mesh, o), InvalidArgumentError);
 }
 

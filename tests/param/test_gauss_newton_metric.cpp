@@ -196,6 +196,31 @@ TEST(GaussNewtonMetricTest, TheDescentWithItGoesLowerThanWithTheSobolevMetric) {
     }
 }
 
+TEST(GaussNewtonMetricTest, ADescentStillFarFromItsEndChangesToItEarly) {
+    const GenusZeroMesh mesh(banana(3));
+    AuthalicOptions o;
+    o.max_iterations = 40;
+    o.tolerance = 0.0;
+    o.area_target = 0.0;
+    o.gauss_newton_after = 30;
+    o.gauss_newton_early_energy = 0.0;  // every descent is still far from its end at 20
+    const AuthalicResult early = authalic_map(mesh, o);
+    o.gauss_newton_early_energy = 1e9;  // none is: the change comes at 30
+    const AuthalicResult late = authalic_map(mesh, o);
+    EXPECT_EQ(early.gauss_newton_updates, 1);
+    EXPECT_EQ(late.gauss_newton_updates, 1);
+    // The same 20 iterations; the 21st is the first with the Gauss-Newton metric.
+    ASSERT_GT(early.history.size(), 22u);
+    ASSERT_GT(late.history.size(), 22u);
+    EXPECT_EQ(early.history[20].energy, late.history[20].energy);
+    EXPECT_NE(early.history[21].energy, late.history[21].energy);
+    EXPECT_TRUE(early.certificate.bijective());
+    // At or after gauss_newton_after, the early change is off.
+    o.gauss_newton_early_energy = 0.0;
+    o.gauss_newton_early_after = o.gauss_newton_after;
+    EXPECT_EQ(authalic_map(mesh, o).points, late.points);
+}
+
 TEST(GaussNewtonMetricTest, TheDescentWithItIsTheSameForOneAndTwoThreads) {
     const GenusZeroMesh mesh(banana(2));
     AuthalicOptions o;

@@ -54,14 +54,19 @@ void check_options(const AuthalicOptions& options, const std::string& function) 
         !(options.tolerance >= 0.0) || options.window < 1 || !(options.max_step > 0.0) ||
         !(options.preconditioner_shift > 0.0) || options.gauss_newton_after < 0 ||
         options.gauss_newton_refresh < 1 || options.gauss_newton_max_vertices < 0 ||
-        !(options.area_target == 0.0 || options.area_target >= 1.0) ||
+        options.gauss_newton_early_after < 0 || !(options.gauss_newton_early_energy >= 0.0) ||
+        !(options.area_target == 0.0 ||
+          (options.area_target >= 1.0 && std::isfinite(options.area_target))) ||
         options.area_target_rounds < 0) {
         throw InvalidArgumentError(
             function +
             ": options out of range (shape_weight >= 0, max_iterations >= 0, "
             "memory >= 0, tolerance >= 0, window >= 1, max_step > 0, preconditioner_shift > 0, "
             "gauss_newton_after >= 0, gauss_newton_refresh >= 1, gauss_newton_max_vertices >= 0, "
-            "area_target 0 or >= 1, area_target_rounds >= 0)");
+            "gauss_newton_early_after >= 0, gauss_newton_early_energy >= 0, area_target 0 or "
+            "finite "
+            ">= 1, "
+            "area_target_rounds >= 0)");
     }
 }
 
@@ -85,6 +90,13 @@ bool uses_gauss_newton(const TriMesh& object, const AuthalicOptions& options) {
 void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
              const AuthalicOptions& options, const param_detail::SparseCholesky& metric,
              AuthalicResult& result, const std::string& function, bool with_metrics = true);
+
+/// The early change to the Gauss-Newton metric (AuthalicOptions::gauss_newton_early_after)
+/// only where the Sobolev factor has at most this many flops per entry (the analysis' counts):
+/// the Gauss-Newton factor then has about twice as many, and an update costs about as much as
+/// 20 iterations. Above it (the 13k striatum 71-80, the 10k cortex 132) an update costs 35-65
+/// iterations, and the long descents there gained nothing from it (bench, session 13).
+constexpr double kEarlyGaussNewtonFlops = 50.0;
 
 /// The larger of Ca and Ca_obj, which the area target bounds.
 double worst_area_distortion(const DistortionMetrics& m) {
@@ -128,8 +140,9 @@ void descend_to_area_target(const TriMesh& object, const AuthalicEnergy& energy,
         result.seconds_optimise += next.seconds_optimise;
         result.seconds_gauss_newton += next.seconds_gauss_newton;
         ++result.area_target_rounds;
-        // A round that does not lower the area distortion ends the rounds.
-        if (!(worst_area_distortion(next.final_metrics) < before)) break;
+        // A round that does not converge (its share of max_iterations spent, or rounding) or
+        // does not lower the area distortion ends the rounds, short of the target.
+        if (!next.converged || !(worst_area_distortion(next.final_metrics) < before)) break;
         for (std::size_t k = 1; k < next.history.size(); ++k) {
             AuthalicIteration it = next.history[k];
             it.iteration += offset;
@@ -272,6 +285,11 @@ void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
     // and of the first, from which the stop test's window holds only Gauss-Newton iterations.
     long long next_update = static_cast<long long>(options.gauss_newton_after) + 1;
     long long first_update = 0;
+    // A descent still far from its end after gauss_newton_early_after iterations changes then,
+    // where the Gauss-Newton metric is cheap to factor (authalic.h).
+    const bool early_gauss_newton =
+        use_gauss_newton && options.gauss_newton_early_after < options.gauss_newton_after &&
+        metric.factor_flops() <= kEarlyGaussNewtonFlops * metric.factor_entries();
     const auto precondition = [&](const Vertices& v) -> Vertices {
         if (gauss_newton) return gauss_newton->solve(v);
         return metric.solve(v);
@@ -294,6 +312,10 @@ void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
     const auto w = static_cast<std::size_t>(options.window);
     const double nearly_authalic = 0.01 * 4.0 * std::numbers::pi;  // the stop test's area clause
     for (int it = 1; it <= iterations; ++it) {
+        if (early_gauss_newton && !gauss_newton && it == options.gauss_newton_early_after + 1 &&
+            e > options.gauss_newton_early_energy) {
+            next_update = it;
+        }
         if (use_gauss_newton && !gauss_newton && it == next_update && result.history.size() > w) {
             // A Sobolev descent near its end (its energy falling by at most twice the tolerance
             // over the window, with the area nearly preserved) is left to end: the first

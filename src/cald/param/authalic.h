@@ -87,11 +87,22 @@ struct AuthalicOptions {
     int gauss_newton_after = 80;
     int gauss_newton_refresh = 80;
     long gauss_newton_max_vertices = 20000;
+    /// A descent whose energy is still above gauss_newton_early_energy after
+    /// gauss_newton_early_after iterations changes to the Gauss-Newton metric then, on meshes
+    /// where that metric is cheap to factor (authalic.cpp: the Sobolev factor's flops per entry,
+    /// a property of the object). Such descents are the long ones: on the 50 shared meshes up to
+    /// 15k vertices, every descent above 0.3 at iteration 20 (2.4% of 4 pi, the energy's
+    /// scale) took 100-650 iterations, every one below 0.1 at most 120. A value at or above
+    /// gauss_newton_after turns this off.
+    int gauss_newton_early_after = 20;
+    double gauss_newton_early_energy = 0.3;
     /// Area first. If the converged map's area distortion (the larger of Ca, eq. 3 of Shen &
     /// Makedon 2006, and Ca_obj) is above area_target, the descent goes on from that map with a
     /// third of the shape weight, up to area_target_rounds times, until it is met (a round that
-    /// does not lower it ends the rounds). If they end short of it, they are undone: the first
-    /// descent's map is returned, its angles not given up for nothing. 0 turns this off. The
+    /// does not converge within what is left of max_iterations, or does not lower it, ends the
+    /// rounds). If they end short of it, they are undone: the first descent's map is returned,
+    /// its angles not given up for nothing. So a result after rounds has converged. 0 turns
+    /// this off. The
     /// angle term trades area for angles; where the map cannot be both, area preservation (what
     /// SPHARM's uniform sampling of the sphere needs) comes first, as far as two rounds (a ninth
     /// of the weight) reach the target. On the shared meshes up to 15k vertices (bench_map): the
@@ -131,10 +142,11 @@ struct AuthalicResult {
     DistortionMetrics initial_metrics;  ///< of the start
     DistortionMetrics final_metrics;
     MapCertificate certificate;  ///< of the result (always bijective)
-    /// The iterations of every descent in order, numbered on across the area target's rounds
-    /// (each round's energy has that round's shape weight).
+    /// The iterations of the first descent and of the area target's rounds kept, in order and
+    /// numbered on (each round's energy has that round's shape weight). Undone rounds are not
+    /// in it, nor in iterations or the counters below; their time is in seconds_optimise.
     std::vector<AuthalicIteration> history;
-    int iterations = 0;  ///< over all rounds
+    int iterations = 0;  ///< of the first descent and the rounds kept
     /// Rounds the area target added to the result (AuthalicOptions::area_target), rounds it
     /// tried and undid (they ended short of it), and the shape weight the result was descended
     /// with last.
