@@ -514,6 +514,26 @@ TEST(AuthalicRealDataTest, EverySharedMeshIsMappedOneToOne) {
     EXPECT_GT(mapped, 40);
 }
 
+TEST(AuthalicRealDataTest, TheSubiculumMeetsTheAreaTargetWithCsBelowTheOriginalCalds) {
+    CALD_REQUIRE_SHARED_DATA();
+    // Its energy's optimum at the default shape weight has Ca 1.044 (above 1.03); the rounds of
+    // a lighter angle term reach the target, with Cs still below the original CALD's 2.781
+    // (bench/reference_cald.csv).
+    const GenusZeroMesh mesh(
+        read_mesh(*test::shared_data() / "meshes" / "med_subiculum_right_cobralab.off").mesh);
+    AuthalicOptions off;
+    off.area_target = 0.0;
+    const AuthalicResult base = authalic_map(mesh, off);
+    ASSERT_GT(base.final_metrics.area_distortion, 1.03);
+    const AuthalicResult r = authalic_map(mesh);
+    EXPECT_GE(r.area_target_rounds, 1);
+    EXPECT_LE(r.final_metrics.area_distortion, 1.03);
+    EXPECT_LE(r.final_metrics.area_distortion_object_weighted, 1.03);
+    EXPECT_LT(r.final_metrics.length_distortion, 2.781);
+    EXPECT_TRUE(r.converged) << r.stop_reason;
+    EXPECT_TRUE(r.certificate.bijective());
+}
+
 TEST(AuthalicRealDataTest, SharedHippocampusBeatsTheOriginalCaldAndSem) {
     CALD_REQUIRE_SHARED_DATA();
     const GenusZeroMesh mesh(

@@ -164,8 +164,8 @@ void descend_to_area_target(const TriMesh& object, const AuthalicEnergy& energy,
     }
     if (worst_area_distortion(result.final_metrics) <= target) return;
     // Short of the target: the angles are not given up for nothing, and the first descent's
-    // map stands (a limbed knight kept Ca 1.083 and Cs 2.905 rather than 1.046 and 3.085, above
-    // the length distortion of the CALD map, 3.011).
+    // map stands (the limbed knight's two rounds once reached Ca 1.046 of 1.083 for Cs 3.085,
+    // above the 3.011 of its CALD map).
     const int tried = result.area_target_rounds;
     const double seconds = result.seconds_optimise, seconds_gn = result.seconds_gauss_newton;
     result = std::move(first);

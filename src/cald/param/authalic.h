@@ -102,12 +102,12 @@ struct AuthalicOptions {
     /// does not converge within what is left of max_iterations, or does not lower it, ends the
     /// rounds). If they end short of it, they are undone: the first descent's map is returned,
     /// its angles not given up for nothing. So a result after rounds has converged. 0 turns
-    /// this off. The
-    /// angle term trades area for angles; where the map cannot be both, area preservation (what
-    /// SPHARM's uniform sampling of the sphere needs) comes first, as far as two rounds (a ninth
-    /// of the weight) reach the target. On the shared meshes up to 15k vertices (bench_map): the
-    /// subiculum 1.046 -> 1.024, Cs 2.39 -> 2.48; the corrupted caudate 1.041 -> 1.027, Cs 1.83 ->
-    /// 1.92; camel 1.078 -> 1.028, Cs 3.37 -> 3.59; dino and the knight (1.086, 1.083) undone.
+    /// this off. The angle term trades area for angles; where the map cannot be both, area
+    /// preservation (what SPHARM's uniform sampling of the sphere needs) comes first, as far as
+    /// two rounds (a ninth of the weight) reach the target. On the shared meshes up to 15k
+    /// vertices (bench_map, session 13): the subiculum 1.048 -> 1.018, Cs 2.41 -> 2.56; the
+    /// corrupted caudate 1.041 -> 1.028, Cs 1.83 -> 1.92; camel, dino and the knight (1.08-1.09)
+    /// undone; 0.92x the time in all.
     double area_target = 1.03;
     int area_target_rounds = 2;
     AuthalicStart start_method = AuthalicStart::progressive;
