@@ -357,13 +357,18 @@ double worst_area(const DistortionMetrics& m) {
     return std::max(m.area_distortion, m.area_distortion_object_weighted);
 }
 
-TEST(AuthalicMapTest, AnAreaTargetTheMapMissesLowersTheShapeWeightUntilMet) {
-    const GenusZeroMesh mesh(banana(3));
+/// The map without the area target: the first descent alone.
+AuthalicResult untargeted_map(const GenusZeroMesh& mesh) {
     AuthalicOptions off;
     off.area_target = 0.0;
-    const AuthalicResult base = authalic_map(mesh, off);
+    return authalic_map(mesh, off);
+}
+
+TEST(AuthalicMapTest, AnAreaTargetTheMapMissesLowersTheShapeWeightUntilMet) {
+    const GenusZeroMesh mesh(banana(3));
+    const AuthalicResult base = untargeted_map(mesh);
     EXPECT_EQ(base.area_target_rounds, 0);
-    EXPECT_EQ(base.shape_weight, off.shape_weight);
+    EXPECT_EQ(base.shape_weight, AuthalicOptions{}.shape_weight);
     ASSERT_TRUE(base.converged);
     ASSERT_GT(worst_area(base.final_metrics), 1.001);
     // A target halfway between the map's area distortion and none.
@@ -395,11 +400,9 @@ TEST(AuthalicMapTest, AnAreaTargetTheMapMissesLowersTheShapeWeightUntilMet) {
 
 TEST(AuthalicMapTest, AnAreaTargetTheMapMeetsChangesNothing) {
     const GenusZeroMesh mesh(banana(2));
-    AuthalicOptions off;
-    off.area_target = 0.0;
     AuthalicOptions loose;
     loose.area_target = 2.0;
-    const AuthalicResult a = authalic_map(mesh, off);
+    const AuthalicResult a = untargeted_map(mesh);
     const AuthalicResult b = authalic_map(mesh, loose);
     EXPECT_EQ(b.area_target_rounds, 0);
     EXPECT_EQ(b.area_target_rounds_undone, 0);
@@ -409,9 +412,7 @@ TEST(AuthalicMapTest, AnAreaTargetTheMapMeetsChangesNothing) {
 
 TEST(AuthalicMapTest, AreaTargetRoundsThatEndShortOfItAreUndone) {
     const GenusZeroMesh mesh(banana(3));
-    AuthalicOptions off;
-    off.area_target = 0.0;
-    const AuthalicResult base = authalic_map(mesh, off);
+    const AuthalicResult base = untargeted_map(mesh);
     AuthalicOptions o;
     o.area_target = 1.0;  // met only by a perfect map
     o.area_target_rounds = 1;
@@ -428,9 +429,7 @@ TEST(AuthalicMapTest, AreaTargetRoundsThatEndShortOfItAreUndone) {
 
 TEST(AuthalicMapTest, AreaTargetRoundsStopAtTheIterationBudgetAndRunFromAGivenStart) {
     const GenusZeroMesh mesh(banana(3));
-    AuthalicOptions off;
-    off.area_target = 0.0;
-    const AuthalicResult base = authalic_map(mesh, off);
+    const AuthalicResult base = untargeted_map(mesh);
     AuthalicOptions o;
     o.area_target = 1.0 + 0.5 * (worst_area(base.final_metrics) - 1.0);
     o.area_target_rounds = 4;
@@ -521,9 +520,7 @@ TEST(AuthalicRealDataTest, TheSubiculumMeetsTheAreaTargetWithCsBelowTheOriginalC
     // (bench/reference_cald.csv).
     const GenusZeroMesh mesh(
         read_mesh(*test::shared_data() / "meshes" / "med_subiculum_right_cobralab.off").mesh);
-    AuthalicOptions off;
-    off.area_target = 0.0;
-    const AuthalicResult base = authalic_map(mesh, off);
+    const AuthalicResult base = untargeted_map(mesh);
     ASSERT_GT(base.final_metrics.area_distortion, 1.03);
     const AuthalicResult r = authalic_map(mesh);
     EXPECT_GE(r.area_target_rounds, 1);
