@@ -106,10 +106,23 @@ int run_map_command(MapOptions& options) {
                 "keeps its angles (Ca and Ca_obj as above)\n",
                 target, au.area_target_rounds_undone, au.area_target_rounds_undone == 1 ? "" : "s");
         } else if (worst > target) {
-            std::cout << fmt::format(
-                "  --area-target {}: not met, and no round tried: the descent did not converge "
-                "({}); a larger --max-iterations lets it\n",
-                target, au.stop_reason);
+            // No round was tried: say why.
+            std::string why;
+            if (request.authalic.area_target_rounds == 0) {
+                why = "--area-target-rounds is 0";
+            } else if (!(au.shape_weight > 0.0)) {
+                why = "--shape-weight 0 leaves no angle term to lighten";
+            } else if (au.stop_reason == "max_iterations") {
+                why =
+                    "the descent did not converge within --max-iterations; a larger one lets "
+                    "the rounds run";
+            } else if (!au.converged) {
+                why = "the descent did not converge (" + au.stop_reason + ")";
+            } else {
+                why = "the descent used all of --max-iterations";
+            }
+            std::cout << fmt::format("  --area-target {}: not met, and no round tried: {}\n",
+                                     target, why);
         }
     }
     return exit_ok;
@@ -165,9 +178,14 @@ void add_map_command(CLI::App& app, Action& action) {
     cmd->add_option("--gauss-newton-after", au.gauss_newton_after,
                     "authalic: after this many iterations, precondition with the energy's "
                     "Gauss-Newton Hessian, refactored as the map moves, instead of the object's "
-                    "Laplacian; after 20 where the energy is still above 0.3 and that Hessian is "
-                    "cheap to factor (meshes up to 20k vertices; a value at or above "
-                    "--max-iterations keeps the Laplacian)")
+                    "Laplacian; sooner where --gauss-newton-early-after says (meshes up to 20k "
+                    "vertices; a value at or above --max-iterations keeps the Laplacian)")
+        ->check(CLI::Range(0, 1000000))
+        ->capture_default_str();
+    cmd->add_option("--gauss-newton-early-after", au.gauss_newton_early_after,
+                    "authalic: the iteration after which a descent whose energy is still above "
+                    "0.3 changes to the Gauss-Newton Hessian early, where it is cheap to factor "
+                    "(at or above --gauss-newton-after: off)")
         ->check(CLI::Range(0, 1000000))
         ->capture_default_str();
     cmd->add_option("--area-target", au.area_target,

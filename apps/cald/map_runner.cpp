@@ -213,6 +213,8 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
                         {"gauss_newton_after", o.gauss_newton_after},
                         {"gauss_newton_refresh", o.gauss_newton_refresh},
                         {"gauss_newton_max_vertices", o.gauss_newton_max_vertices},
+                        {"gauss_newton_early_after", o.gauss_newton_early_after},
+                        {"gauss_newton_early_energy", o.gauss_newton_early_energy},
                         {"area_target", o.area_target},
                         {"area_target_rounds", o.area_target_rounds},
                         {"max_edge", request.cald.max_edge}};

@@ -264,6 +264,7 @@ TEST(CliTest, MapAreaTargetLowersTheShapeWeightOrSaysWhyNot) {
                  quote((dir / "e.off").string()) + " -o " + quote((dir / "t.off").string()));
         EXPECT_EQ(worse.code, 1) << value;
         EXPECT_NE(worse.err.find("--area-target"), std::string::npos) << worse.err;
+        EXPECT_NE(worse.err.find("at least 1"), std::string::npos) << worse.err;
     }
     EXPECT_FALSE(std::filesystem::exists(dir / "t.off"));
     // Off, the report's verdict is null.

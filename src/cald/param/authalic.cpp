@@ -128,6 +128,7 @@ void descend_to_area_target(const TriMesh& object, const AuthalicEnergy& energy,
         AuthalicOptions o = options;
         o.shape_weight = result.shape_weight / 3.0;
         o.max_iterations = left;
+        o.gauss_newton_early_after = o.gauss_newton_after;  // authalic.h
         const int offset = result.iterations;
         if (options.progress) {
             o.progress = [&options, offset](const AuthalicProgress& p) {

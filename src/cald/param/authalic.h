@@ -76,7 +76,8 @@ struct AuthalicOptions {
     /// of at most gauss_newton_max_vertices vertices (0: the Sobolev metric throughout), and not
     /// while a Sobolev descent is near its end (authalic.cpp). Before it, and on larger meshes,
     /// the Sobolev metric. Descents that end within gauss_newton_after iterations (most meshes,
-    /// which the start leaves close to the end) never pay for its factorisations; the long
+    /// which the start leaves close to the end) never pay for its factorisations, unless the
+    /// early change below makes it sooner; the long
     /// ones, where limbs squeezed on the sphere open slowly, take several times fewer
     /// iterations. bench_map on the 50 shared meshes up to 15k vertices, against the Sobolev
     /// metric throughout: 28.12 -> 21.08 s, 17,962 -> 7,023 iterations; faster on 24 of 50
@@ -88,12 +89,20 @@ struct AuthalicOptions {
     int gauss_newton_refresh = 80;
     long gauss_newton_max_vertices = 20000;
     /// A descent whose energy is still above gauss_newton_early_energy after
-    /// gauss_newton_early_after iterations changes to the Gauss-Newton metric then, on meshes
-    /// where that metric is cheap to factor (authalic.cpp: the Sobolev factor's flops per entry,
-    /// a property of the object). Such descents are the long ones: on the 50 shared meshes up to
-    /// 15k vertices, every descent above 0.3 at iteration 20 (2.4% of 4 pi, the energy's
-    /// scale) took 100-650 iterations, every one below 0.1 at most 120. A value at or above
-    /// gauss_newton_after turns this off.
+    /// gauss_newton_early_after iterations changes to the Gauss-Newton metric then (or at the
+    /// next iteration that the near-the-end test above lets through), on meshes where that
+    /// metric is cheap to factor (authalic.cpp: the Sobolev factor's flops per entry, a property
+    /// of the object). Such descents are the long ones: on the 50 shared meshes up to 15k
+    /// vertices at the default shape weight, every descent above 0.3 at iteration 20 (2.4% of
+    /// 4 pi, the energy's scale; a larger shape weight raises every energy, and this with it)
+    /// took 100-650 iterations, every one below 0.1 at most 120. Without the area target: 6,964
+    /// -> 6,272 iterations in all, Cs up by at most 2% (the arm 2.600 -> 2.656), the knight's Ca
+    /// 1.083 -> 1.090; with it, 0.98x the time in all, 0.85-0.98x on 14 of the 16 meshes it
+    /// changes (scratch driver, session 13). Off where the Gauss-Newton metric is
+    /// (gauss_newton_after at or above max_iterations, or a larger mesh), where
+    /// gauss_newton_early_after is at or above gauss_newton_after, and in the area target's rounds,
+    /// which start from a converged map (there it stopped camel's rounds short of the target: its
+    /// stop test leaves out the area clause once the window runs under the Gauss-Newton metric).
     int gauss_newton_early_after = 20;
     double gauss_newton_early_energy = 0.3;
     /// Area first. If the converged map's area distortion (the larger of Ca, eq. 3 of Shen &
@@ -106,8 +115,8 @@ struct AuthalicOptions {
     /// preservation (what SPHARM's uniform sampling of the sphere needs) comes first, as far as
     /// two rounds (a ninth of the weight) reach the target. On the shared meshes up to 15k
     /// vertices (bench_map, session 13): the subiculum 1.048 -> 1.018, Cs 2.41 -> 2.56; the
-    /// corrupted caudate 1.041 -> 1.028, Cs 1.83 -> 1.92; camel, dino and the knight (1.08-1.09)
-    /// undone; 0.92x the time in all.
+    /// corrupted caudate 1.041 -> 1.028, Cs 1.83 -> 1.92; camel 1.079 -> 1.029, Cs 3.40 -> 3.62;
+    /// dino and the knight (1.086, 1.090) undone; 0.90x the time in all.
     double area_target = 1.03;
     int area_target_rounds = 2;
     AuthalicStart start_method = AuthalicStart::progressive;
