@@ -94,8 +94,9 @@ void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
 /// The early change to the Gauss-Newton metric (AuthalicOptions::gauss_newton_early_after)
 /// only where the Sobolev factor has at most this many flops per entry (the analysis' counts):
 /// the Gauss-Newton factor then has about twice as many, and an update costs about as much as
-/// 20 iterations. Above it (the 13k striatum 71-80, the 10k cortex 132) an update costs 35-65
-/// iterations, and the long descents there gained nothing from it (bench, session 13).
+/// 20 iterations. Above it (the 13k striatum 71-80, the 13.8k bear 84, the 10k cortex 132) an
+/// update costs 35-65 iterations: with the metric from iteration 20 (refreshed every 20),
+/// session 12 measured the two striatums 1.20x and 1.41x slower and the bear 1.14x.
 constexpr double kEarlyGaussNewtonFlops = 50.0;
 
 /// The larger of Ca and Ca_obj, which the area target bounds.
