@@ -340,8 +340,7 @@ std::vector<std::string> summary(const std::vector<Row>& rows, const Options& op
             }
             seconds += row.authalic->seconds;
             iterations += row.authalic->iterations;
-            const bool within =
-                std::max(f.area_distortion, f.area_distortion_object_weighted) <= target;
+            const bool within = cald::worst_area_distortion(f) <= target;
             within_target += within;
             if (row.name.rfind("med_", 0) == 0) {
                 ++anatomical;

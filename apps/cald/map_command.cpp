@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -94,8 +93,7 @@ int run_map_command(MapOptions& options) {
     const AuthalicResult& au = run.authalic;
     const double target = request.authalic.area_target;
     if (request.method == "authalic" && target > 0.0 && !request.cald.init_only) {
-        const double worst = std::max(au.final_metrics.area_distortion,
-                                      au.final_metrics.area_distortion_object_weighted);
+        const double worst = worst_area_distortion(au.final_metrics);
         if (au.area_target_rounds > 0) {
             std::cout << fmt::format(
                 "  --area-target {}: met, shape weight lowered to {:.4g} in {} round{}\n", target,

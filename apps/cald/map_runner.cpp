@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -183,8 +182,7 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
         j["gauss_newton_updates"] = a.gauss_newton_updates;
         // "met" is null where the target is off.
         const double target = request.authalic.area_target;
-        const double worst = std::max(a.final_metrics.area_distortion,
-                                      a.final_metrics.area_distortion_object_weighted);
+        const double worst = worst_area_distortion(a.final_metrics);
         j["area_target"] = {{"target", target},
                             {"rounds", a.area_target_rounds},
                             {"rounds_undone", a.area_target_rounds_undone},

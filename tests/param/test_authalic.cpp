@@ -1,7 +1,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -353,10 +352,6 @@ TEST(AuthalicMapTest, InwardMeshIsMappedWithItsOrientationFixed) {
     EXPECT_TRUE(certify_spherical_map(mesh.mesh().F, r.points).bijective());
 }
 
-double worst_area(const DistortionMetrics& m) {
-    return std::max(m.area_distortion, m.area_distortion_object_weighted);
-}
-
 /// The map without the area target: the first descent alone.
 AuthalicResult untargeted_map(const GenusZeroMesh& mesh) {
     AuthalicOptions off;
@@ -370,16 +365,16 @@ TEST(AuthalicMapTest, AnAreaTargetTheMapMissesLowersTheShapeWeightUntilMet) {
     EXPECT_EQ(base.area_target_rounds, 0);
     EXPECT_EQ(base.shape_weight, AuthalicOptions{}.shape_weight);
     ASSERT_TRUE(base.converged);
-    ASSERT_GT(worst_area(base.final_metrics), 1.001);
+    ASSERT_GT(worst_area_distortion(base.final_metrics), 1.001);
     // A target halfway between the map's area distortion and none.
     AuthalicOptions o;
-    o.area_target = 1.0 + 0.5 * (worst_area(base.final_metrics) - 1.0);
+    o.area_target = 1.0 + 0.5 * (worst_area_distortion(base.final_metrics) - 1.0);
     o.area_target_rounds = 4;
     const AuthalicResult r = authalic_map(mesh, o);
     ASSERT_GE(r.area_target_rounds, 1);
     EXPECT_LE(r.area_target_rounds, 4);
     EXPECT_DOUBLE_EQ(r.shape_weight, o.shape_weight / std::pow(3.0, r.area_target_rounds));
-    EXPECT_LE(worst_area(r.final_metrics), o.area_target);
+    EXPECT_LE(worst_area_distortion(r.final_metrics), o.area_target);
     EXPECT_TRUE(r.certificate.bijective());
     EXPECT_EQ(r.final_metrics.flipped_triangles, 0u);
     // The rounds go on from the first descent's map, whose iterations come first in the
@@ -431,7 +426,7 @@ TEST(AuthalicMapTest, AreaTargetRoundsStopAtTheIterationBudgetAndRunFromAGivenSt
     const GenusZeroMesh mesh(banana(3));
     const AuthalicResult base = untargeted_map(mesh);
     AuthalicOptions o;
-    o.area_target = 1.0 + 0.5 * (worst_area(base.final_metrics) - 1.0);
+    o.area_target = 1.0 + 0.5 * (worst_area_distortion(base.final_metrics) - 1.0);
     o.area_target_rounds = 4;
     // No iterations left after the first descent: no round, and the first descent's map.
     o.max_iterations = base.iterations;
@@ -452,7 +447,7 @@ TEST(AuthalicMapTest, AreaTargetRoundsStopAtTheIterationBudgetAndRunFromAGivenSt
     o.max_iterations = AuthalicOptions{}.max_iterations;
     const AuthalicResult given = authalic_descent(mesh.mesh(), base.points, o);
     EXPECT_GE(given.area_target_rounds, 1);
-    EXPECT_LE(worst_area(given.final_metrics), o.area_target);
+    EXPECT_LE(worst_area_distortion(given.final_metrics), o.area_target);
 }
 
 TEST(AuthalicMapTest, OutOfRangeOptionsAreRefused) {

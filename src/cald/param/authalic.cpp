@@ -63,10 +63,8 @@ void check_options(const AuthalicOptions& options, const std::string& function) 
             ": options out of range (shape_weight >= 0, max_iterations >= 0, "
             "memory >= 0, tolerance >= 0, window >= 1, max_step > 0, preconditioner_shift > 0, "
             "gauss_newton_after >= 0, gauss_newton_refresh >= 1, gauss_newton_max_vertices >= 0, "
-            "gauss_newton_early_after >= 0, gauss_newton_early_energy >= 0, area_target 0 or "
-            "finite "
-            ">= 1, "
-            "area_target_rounds >= 0)");
+            "gauss_newton_early_after >= 0, gauss_newton_early_energy >= 0, "
+            "area_target 0 or finite >= 1, area_target_rounds >= 0)");
     }
 }
 
@@ -99,11 +97,6 @@ void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
 /// session 12 measured the two striatums 1.20x and 1.41x slower and the bear 1.14x.
 constexpr double kEarlyGaussNewtonFlops = 50.0;
 
-/// The larger of Ca and Ca_obj, which the area target bounds.
-double worst_area_distortion(const DistortionMetrics& m) {
-    return std::max(m.area_distortion, m.area_distortion_object_weighted);
-}
-
 /// descend(), then the area target's rounds (AuthalicOptions::area_target): each from the last
 /// map, with a third of the last shape weight, on the same Sobolev metric (the object's alone),
 /// within what is left of max_iterations. Rounds that end short of the target are undone.
@@ -125,7 +118,7 @@ void descend_to_area_target(const TriMesh& object, const AuthalicEnergy& energy,
     for (int round = 0; round < options.area_target_rounds; ++round) {
         const double before = worst_area_distortion(result.final_metrics);
         const int left = options.max_iterations - result.iterations;
-        if (!(before > target) || !result.converged || left <= 0) break;
+        if (!(before > target) || left <= 0) break;  // every kept descent converged
         AuthalicOptions o = options;
         o.shape_weight = result.shape_weight / 3.0;
         o.max_iterations = left;

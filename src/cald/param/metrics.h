@@ -33,6 +33,14 @@ struct DistortionMetrics {
     double angle_distortion_deg = 0.0;
 };
 
+/// The larger of Ca and Ca_obj: area distortion however it is weighted (the bound the authalic
+/// map's area target keeps, authalic.h).
+[[nodiscard]] inline double worst_area_distortion(const DistortionMetrics& m) {
+    return m.area_distortion > m.area_distortion_object_weighted
+               ? m.area_distortion
+               : m.area_distortion_object_weighted;
+}
+
 struct DistortionMetricsOptions {
     /// false: angle_distortion_deg is left at 0 (it costs six arc tangents per triangle; a
     /// caller that tracks Ca, Cs and flips per iteration does not need it). The other fields
