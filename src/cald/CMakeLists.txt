@@ -82,6 +82,12 @@ add_library(cald_param
 add_library(cald::param ALIAS cald_param)
 target_link_libraries(cald_param PUBLIC cald_core cald_sh
     PRIVATE CHOLMOD::CHOLMOD OpenMP::OpenMP_CXX Threads::Threads ${CMAKE_DL_LIBS} cald_warnings)
+# The authalic energy's loops over faces (authalic_energy.cpp) run in vector registers only if
+# the compiler may take square roots without setting errno and compute both sides of a select
+# (it assumes no floating-point trap is watched, which is Clang's default). cald reads neither
+# errno nor the floating-point flags, and the values are the same bits.
+set_source_files_properties(param/authalic_energy.cpp PROPERTIES
+    COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno;-fno-trapping-math>")
 
 add_library(cald_remesh
     remesh/geometry_image.cpp

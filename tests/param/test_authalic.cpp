@@ -262,6 +262,87 @@ TEST(AuthalicEnergyTest, FacesInChunksSumAsOneLoopOverTheFacesDoes) {
     EXPECT_EQ((g - gradient).cwiseAbs().maxCoeff(), 0.0);
 }
 
+TEST(AuthalicEnergyTest, EveryFaceKeepsItsOwnBitsWhateverPathItsTermTakes) {
+    // The energy runs its faces in blocks of structure-of-arrays loops (authalic_energy.cpp);
+    // each face's term must be face_energy's, bit for bit, on every path: the solid angle's
+    // series and atan2, the barrier near a great circle, and a refused face.
+    struct Paths {
+        int series = 0, atan2 = 0, barrier = 0;
+    };
+    const double mu = 0.05;
+    const auto same_bits = [mu](const TriMesh& s, const Vertices& p) {
+        Eigen::VectorXd area = face_areas(s);
+        area *= 4.0 * std::numbers::pi / area.sum();
+        const Eigen::Matrix<double, Eigen::Dynamic, 3> cot = corner_cotangents(s);
+        double reference = 0.0;
+        Vertices gradient = Vertices::Zero(p.rows(), 3);
+        Paths paths;
+        for (Eigen::Index f = 0; f < s.num_faces(); ++f) {
+            const Eigen::Vector3d a = p.row(s.F(f, 0)).transpose(),
+                                  b = p.row(s.F(f, 1)).transpose(),
+                                  c = p.row(s.F(f, 2)).transpose();
+            const Eigen::Vector3d n = (b - a).cross(c - a);
+            const double det = a.dot(n), denom = 1.0 + a.dot(b) + b.dot(c) + c.dot(a);
+            ++(denom > 0.0 && std::abs(det / denom) <= kSolidAngleSeriesLimit ? paths.series
+                                                                              : paths.atan2);
+            if (det / n.norm() < param_detail::kBarrierPlaneDistance) ++paths.barrier;
+            const double cf[3] = {cot(f, 0), cot(f, 1), cot(f, 2)};
+            Eigen::Vector3d gf[3];
+            double omega = 0.0;
+            reference += param_detail::face_energy<true>(a, b, c, area(f), cf, mu, omega, gf);
+            for (int k = 0; k < 3; ++k) gradient.row(s.F(f, k)) += gf[k].transpose();
+        }
+        for (Eigen::Index i = 0; i < p.rows(); ++i) {
+            const Eigen::RowVector3d x = p.row(i);
+            gradient.row(i) -= gradient.row(i).dot(x) * x;
+        }
+        const AuthalicEnergy energy(s, mu);
+        Vertices g;
+        const double e = energy.value_and_gradient(p, g);
+        EXPECT_TRUE(std::isfinite(e));
+        EXPECT_EQ(e, reference);
+        EXPECT_EQ(energy.value(p), reference);
+        EXPECT_EQ((g - gradient).cwiseAbs().maxCoeff(), 0.0);
+        return paths;
+    };
+    // A Moebius map of an icosphere (320 faces: two blocks of 128 and a partial one) crowds the
+    // faces round one pole and spreads those round the other.
+    const TriMesh sphere = icosphere(2);
+    ASSERT_NE(sphere.num_faces() % 128, 0);
+    // Turned first, so that no vertex is at the pole of the projection.
+    Vertices p = normalized(sphere.V) *
+                 Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).matrix();
+    for (Eigen::Index i = 0; i < p.rows(); ++i) {
+        // Stereographic projection from the north pole, the plane scaled by 0.2, and back.
+        const double d = 1.0 - p(i, 2);
+        const double u = 0.2 * p(i, 0) / d, v = 0.2 * p(i, 1) / d, r2 = u * u + v * v;
+        p.row(i) << 2.0 * u / (r2 + 1.0), 2.0 * v / (r2 + 1.0), (r2 - 1.0) / (r2 + 1.0);
+    }
+    const Paths moebius = same_bits(sphere, p);
+    EXPECT_GT(moebius.series, 0);
+    EXPECT_GT(moebius.atan2, 0);
+    // A tetrahedron with its apex at a vertex and the other three 0.03 below the great circle
+    // round it: their face is within the barrier.
+    const TriMesh tet = tetrahedron();
+    Vertices q = normalized(tet.V);
+    const Eigen::Vector3d apex = q.row(0).transpose();
+    for (int i = 1; i < 4; ++i) {
+        Eigen::Vector3d x = q.row(i).transpose();
+        x = (x - x.dot(apex) * apex).normalized();
+        q.row(i) = (std::sqrt(1.0 - 0.03 * 0.03) * x - 0.03 * apex).transpose();
+    }
+    const Paths flat = same_bits(tet, q);
+    EXPECT_GT(flat.barrier, 0);
+    EXPECT_GT(flat.atan2, 0);
+    // A face in the partial last block turned over: refused, whatever the others.
+    const AuthalicEnergy energy(sphere, mu);
+    Vertices folded = p, g;
+    const int v = sphere.F(sphere.num_faces() - 1, 0);
+    folded.row(v) = -folded.row(v);
+    EXPECT_EQ(energy.value(folded), std::numeric_limits<double>::infinity());
+    EXPECT_EQ(energy.value_and_gradient(folded, g), std::numeric_limits<double>::infinity());
+}
+
 TEST(AuthalicMapTest, BananaComesOutNearlyAreaPreservingAndCertified) {
     const GenusZeroMesh mesh(banana(3));
     const AuthalicResult r = authalic_map(mesh);

@@ -31,21 +31,12 @@ double spherical_orientation(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
 }
 
 double solid_angle(double det, double denominator) {
-    // For the small triangles of a fine map det / denominator is tiny, and the odd Taylor series
-    // of atan to t^13 equals atan2 to rounding (the first term left out is below
-    // t^14 / 15 < 3e-17 relative for |t| <= 0.08) at a fraction of libm's cost: this is the
+    // For the small triangles of a fine map det / denominator is tiny, and the series
+    // (solid_angle_series) equals atan2 to rounding at a fraction of libm's cost: this is the
     // innermost call of local smoothing and of the authalic energy.
     if (denominator > 0.0) {
         const double t = det / denominator;
-        if (std::abs(t) <= 0.08) {
-            const double t2 = t * t;
-            const double series =
-                1.0 + t2 * (-1.0 / 3.0 +
-                            t2 * (1.0 / 5.0 +
-                                  t2 * (-1.0 / 7.0 + t2 * (1.0 / 9.0 + t2 * (-1.0 / 11.0 +
-                                                                             t2 * (1.0 / 13.0))))));
-            return 2.0 * t * series;
-        }
+        if (std::abs(t) <= kSolidAngleSeriesLimit) return solid_angle_series(t);
     }
     return 2.0 * std::atan2(det, denominator);
 }

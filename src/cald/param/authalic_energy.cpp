@@ -34,79 +34,232 @@ double AuthalicEnergy::area_value(const Vertices& points) const {
 }
 
 double AuthalicEnergy::value_and_gradient(const Vertices& points, Vertices& gradient) const {
-    const Eigen::Index n = points.rows();
-    gradient.resize(n, 3);
-#pragma omp parallel for schedule(static)
-    for (Eigen::Index i = 0; i < n; ++i) gradient.row(i).setZero();
-    const double e = evaluate<true>(points, &gradient, shape_weight_);
-    if (!std::isfinite(e)) return e;
-#pragma omp parallel for schedule(static)
-    for (Eigen::Index i = 0; i < n; ++i) {
-        const Eigen::RowVector3d x = points.row(i);
-        gradient.row(i) -= gradient.row(i).dot(x) * x;
-    }
-    return e;
+    gradient.resize(points.rows(), 3);
+    return evaluate<true>(points, &gradient, shape_weight_);
 }
+
+namespace {
+
+/// A block of faces at once: face_energy (authalic_face.h) for faces [begin, begin + n) of the
+/// map, as structure-of-arrays loops over the block, each step for all its faces before the
+/// next. face_energy is one chain of dependent latencies per face (a square root, an atan2, a
+/// division, a log); here the faces' chains are independent, so the processor overlaps them,
+/// and the loops without a call or a branch run in vector registers. Every expression is
+/// face_energy's, operation for operation (the same roundings in the same order, and no
+/// contraction: ISO C++ leaves floating-point contraction off), so each face's energy, solid
+/// angle and gradient are its bits, for any block and thread count. Writes energy[i] and
+/// omega[i] (both 0 for a face face_energy refuses, counted in the return value) and, with
+/// WithGradient, corner[(3 k + j) kBlock + i]: component j of corner k's gradient (not
+/// meaningful where a face is refused). The three arrays are the block's own (restrict: the
+/// loops run in vector registers only where the compiler knows that they do not overlap).
+constexpr int kBlock = 128;
+
+template <bool WithGradient>
+int face_block(const Vertices& points, const Faces& faces, const Eigen::VectorXd& area,
+               const Eigen::Matrix<double, Eigen::Dynamic, 3>& cot, double mu, Eigen::Index begin,
+               int n, double* __restrict energy, double* __restrict omega,
+               double* __restrict corner) {
+    using param_detail::kBarrierPlaneDistance;
+    using param_detail::kMinChordPlaneDistance;
+    const Eigen::Index np = points.rows();
+    const double* px = points.data();
+    const double* py = px + np;
+    const double* pz = py + np;
+    const double* A = area.data() + begin;
+    const double* c0 = cot.data() + begin;
+    const double* c1 = c0 + cot.rows();
+    const double* c2 = c1 + cot.rows();
+    alignas(64) double ax[kBlock], ay[kBlock], az[kBlock], bx[kBlock], by[kBlock], bz[kBlock],
+        cx[kBlock], cy[kBlock], cz[kBlock];
+    alignas(64) double det[kBlock], denom[kBlock], norm_n[kBlock], lr[kBlock];
+    // Whether face_energy admits face i. (Every step below is computed for every face and the
+    // refused ones' results dropped by selects: a loop with a branch, or with a division only
+    // on one side of a select, is not put in vector registers.)
+    const auto admitted = [&](int i) { return det[i] > kMinChordPlaneDistance * norm_n[i]; };
+    for (int i = 0; i < n; ++i) {
+        const Eigen::Index f = begin + i;
+        const int va = faces(f, 0), vb = faces(f, 1), vc = faces(f, 2);
+        ax[i] = px[va], ay[i] = py[va], az[i] = pz[va];
+        bx[i] = px[vb], by[i] = py[vb], bz[i] = pz[vb];
+        cx[i] = px[vc], cy[i] = py[vc], cz[i] = pz[vc];
+    }
+    // The chord normal n = (b - a) x (c - a), det = a . n, |n|, and the solid angle by its series
+    // (solid_angle_series), taken again below where it does not hold.
+    for (int i = 0; i < n; ++i) {
+        const double abx = bx[i] - ax[i], aby = by[i] - ay[i], abz = bz[i] - az[i];
+        const double acx = cx[i] - ax[i], acy = cy[i] - ay[i], acz = cz[i] - az[i];
+        const double nx = aby * acz - abz * acy, ny = abz * acx - abx * acz,
+                     nz = abx * acy - aby * acx;
+        det[i] = ax[i] * nx + ay[i] * ny + az[i] * nz;
+        norm_n[i] = std::sqrt(nx * nx + ny * ny + nz * nz);
+        denom[i] = 1.0 + (ax[i] * bx[i] + ay[i] * by[i] + az[i] * bz[i]) +
+                   (bx[i] * cx[i] + by[i] * cy[i] + bz[i] * cz[i]) +
+                   (cx[i] * ax[i] + cy[i] * ay[i] + cz[i] * az[i]);
+        omega[i] = solid_angle_series(det[i] / denom[i]);
+    }
+    int folded = 0;
+    for (int i = 0; i < n; ++i) {
+        if (!admitted(i)) {
+            ++folded;
+            omega[i] = 0.0;
+        } else if (!(denom[i] > 0.0) || !(std::abs(det[i] / denom[i]) <= kSolidAngleSeriesLimit)) {
+            omega[i] = solid_angle(det[i], denom[i]);
+        }
+    }
+    for (int i = 0; i < n; ++i) lr[i] = admitted(i) ? std::log(omega[i] / A[i]) : 0.0;
+    for (int i = 0; i < n; ++i) {
+        const double abx = bx[i] - ax[i], aby = by[i] - ay[i], abz = bz[i] - az[i];
+        const double acx = cx[i] - ax[i], acy = cy[i] - ay[i], acz = cz[i] - az[i];
+        const double bcx = cx[i] - bx[i], bcy = cy[i] - by[i], bcz = cz[i] - bz[i];
+        const double a = A[i], w = omega[i], log_ratio = lr[i], nn = norm_n[i];
+        const double S = 0.5 * nn;
+        const double Q = 0.5 * (c0[i] * (bcx * bcx + bcy * bcy + bcz * bcz) +
+                                c1[i] * (acx * acx + acy * acy + acz * acz) +
+                                c2[i] * (abx * abx + aby * aby + abz * abz));
+        const double mips = Q / S;
+        const double weight = 0.5 * (a + w);
+        const double plane = det[i] / nn;
+        const double over = kBarrierPlaneDistance / plane - 1.0;
+        const double excess = plane < kBarrierPlaneDistance ? over : 0.0;
+        const bool barrier = excess > 0.0;
+        const double e = weight * log_ratio * log_ratio + a * mu * (mips - 2.0);
+        const double e_all = e + a * excess * excess;
+        energy[i] = admitted(i) ? e_all : 0.0;
+        if constexpr (WithGradient) {
+            const double dt = det[i], dn = denom[i];
+            const double scale = 2.0 / (dt * dt + dn * dn);
+            const double d_omega = 0.5 * log_ratio * log_ratio + weight * 2.0 * log_ratio / w;
+            const double nx = aby * acz - abz * acy, ny = abz * acx - abx * acz,
+                         nz = abx * acy - aby * acx;
+            const double hx = nx / nn, hy = ny / nn, hz = nz / nn;  // the unit normal
+            const double d_mips = mu * a / S;
+            // face_energy's barrier terms, where excess > 0.
+            const double k =
+                (-2.0 * a * excess * kBarrierPlaneDistance / (plane * plane)) * (1.0 / nn);
+            const double p2 = 2.0 * plane;
+            // b x c, c x a, a x b: d det / d a, d b, d c.
+            const double bcrx = by[i] * cz[i] - bz[i] * cy[i], bcry = bz[i] * cx[i] - bx[i] * cz[i],
+                         bcrz = bx[i] * cy[i] - by[i] * cx[i];
+            const double carx = cy[i] * az[i] - cz[i] * ay[i], cary = cz[i] * ax[i] - cx[i] * az[i],
+                         carz = cx[i] * ay[i] - cy[i] * ax[i];
+            const double abrx = ay[i] * bz[i] - az[i] * by[i], abry = az[i] * bx[i] - ax[i] * bz[i],
+                         abrz = ax[i] * by[i] - ay[i] * bx[i];
+            // d S / d a, b, c: 1/2 nhat x bc, nhat x (-ac), nhat x ab.
+            const double sax = 0.5 * (hy * bcz - hz * bcy), say = 0.5 * (hz * bcx - hx * bcz),
+                         saz = 0.5 * (hx * bcy - hy * bcx);
+            const double sbx = 0.5 * (hy * -acz - hz * -acy), sby = 0.5 * (hz * -acx - hx * -acz),
+                         sbz = 0.5 * (hx * -acy - hy * -acx);
+            const double scx = 0.5 * (hy * abz - hz * aby), scy = 0.5 * (hz * abx - hx * abz),
+                         scz = 0.5 * (hx * aby - hy * abx);
+            // Corner a: solid_angle_derivative(b, c) and d Q / d a = -cot1 ac - cot2 ab; b:
+            // (c, a) and cot2 ab - cot0 bc; c: (a, b) and cot0 bc + cot1 ac.
+            const double g0 = d_omega * (scale * (dn * bcrx - dt * (bx[i] + cx[i]))) +
+                              d_mips * ((-c1[i] * acx - c2[i] * abx) - mips * sax);
+            const double g1 = d_omega * (scale * (dn * bcry - dt * (by[i] + cy[i]))) +
+                              d_mips * ((-c1[i] * acy - c2[i] * aby) - mips * say);
+            const double g2 = d_omega * (scale * (dn * bcrz - dt * (bz[i] + cz[i]))) +
+                              d_mips * ((-c1[i] * acz - c2[i] * abz) - mips * saz);
+            const double g3 = d_omega * (scale * (dn * carx - dt * (cx[i] + ax[i]))) +
+                              d_mips * ((c2[i] * abx - c0[i] * bcx) - mips * sbx);
+            const double g4 = d_omega * (scale * (dn * cary - dt * (cy[i] + ay[i]))) +
+                              d_mips * ((c2[i] * aby - c0[i] * bcy) - mips * sby);
+            const double g5 = d_omega * (scale * (dn * carz - dt * (cz[i] + az[i]))) +
+                              d_mips * ((c2[i] * abz - c0[i] * bcz) - mips * sbz);
+            const double g6 = d_omega * (scale * (dn * abrx - dt * (ax[i] + bx[i]))) +
+                              d_mips * ((c0[i] * bcx + c1[i] * acx) - mips * scx);
+            const double g7 = d_omega * (scale * (dn * abry - dt * (ay[i] + by[i]))) +
+                              d_mips * ((c0[i] * bcy + c1[i] * acy) - mips * scy);
+            const double g8 = d_omega * (scale * (dn * abrz - dt * (az[i] + bz[i]))) +
+                              d_mips * ((c0[i] * bcz + c1[i] * acz) - mips * scz);
+            // d h = d det / |n| - h d|n| / |n|, with d|n| = 2 dS.
+            const double h0 = g0 + k * (bcrx - p2 * sax);
+            const double h1 = g1 + k * (bcry - p2 * say);
+            const double h2 = g2 + k * (bcrz - p2 * saz);
+            const double h3 = g3 + k * (carx - p2 * sbx);
+            const double h4 = g4 + k * (cary - p2 * sby);
+            const double h5 = g5 + k * (carz - p2 * sbz);
+            const double h6 = g6 + k * (abrx - p2 * scx);
+            const double h7 = g7 + k * (abry - p2 * scy);
+            const double h8 = g8 + k * (abrz - p2 * scz);
+            corner[0 * kBlock + i] = barrier ? h0 : g0;
+            corner[1 * kBlock + i] = barrier ? h1 : g1;
+            corner[2 * kBlock + i] = barrier ? h2 : g2;
+            corner[3 * kBlock + i] = barrier ? h3 : g3;
+            corner[4 * kBlock + i] = barrier ? h4 : g4;
+            corner[5 * kBlock + i] = barrier ? h5 : g5;
+            corner[6 * kBlock + i] = barrier ? h6 : g6;
+            corner[7 * kBlock + i] = barrier ? h7 : g7;
+            corner[8 * kBlock + i] = barrier ? h8 : g8;
+        }
+    }
+    return folded;
+}
+
+}  // namespace
 
 template <bool WithGradient>
 double AuthalicEnergy::evaluate(const Vertices& points, Vertices* gradient,
                                 double shape_weight) const {
     constexpr double infinity = std::numeric_limits<double>::infinity();
     const Eigen::Index nf = faces_.rows();
-    // The faces go in chunks: each chunk's terms go to their own slots, in parallel; then the
-    // chunk's sums run in face order, and its gather to the vertices in face order for each
-    // vertex (the threads take ranges of vertices), so the result is the same for any thread
-    // count, and the slots take a chunk's memory rather than the mesh's (at 2M faces the
-    // gradient's slots for all faces were 144 MB). Each thread scans the chunk's faces for its
-    // vertices: twice the index reads on two threads.
+    // The faces go in chunks: each chunk's terms go to their own slots, in parallel, in blocks
+    // (face_block); then the chunk's sums run in face order, and its gather to the vertices in
+    // face order for each vertex (the threads take ranges of vertices), so the result is the
+    // same for any thread count, and the slots take a chunk's memory rather than the mesh's (at
+    // 2M faces the gradient's slots for all faces were 144 MB). Each thread scans the chunk's
+    // faces for its vertices: twice the index reads on two threads. The gradient's zeros (before
+    // the first chunk) and its projection onto the tangent planes (after the last) are made in
+    // the same parallel region, by the thread that owns the vertex.
     constexpr Eigen::Index chunk = 1 << 15;
-    const Eigen::Index slots = std::min(nf, chunk);
-    Eigen::VectorXd energy(slots), omega(slots);
-    Eigen::Matrix<double, Eigen::Dynamic, 9> corner;
-    if constexpr (WithGradient) corner.resize(slots, 9);
+    static_assert(chunk % kBlock == 0);
+    const Eigen::Index slot_blocks = (std::min(nf, chunk) + kBlock - 1) / kBlock;
+    Eigen::VectorXd energy(slot_blocks * kBlock), omega(slot_blocks * kBlock);
+    Eigen::VectorXd corner(WithGradient ? 9 * slot_blocks * kBlock : 0);
+    const auto slot = [&](Eigen::Index r, int component) -> double {
+        return corner((r / kBlock) * 9 * kBlock + component * kBlock + r % kBlock);
+    };
     double total_energy = 0.0, total_area = 0.0;
     for (Eigen::Index begin = 0; begin < nf; begin += chunk) {
         const Eigen::Index end = std::min(nf, begin + chunk);
+        const Eigen::Index blocks = (end - begin + kBlock - 1) / kBlock;
         int folded = 0;
 #pragma omp parallel
         {
+            const auto threads = static_cast<Eigen::Index>(omp_get_num_threads());
+            const auto t = static_cast<Eigen::Index>(omp_get_thread_num());
+            const Eigen::Index first = vertices_ * t / threads;
+            const Eigen::Index last = vertices_ * (t + 1) / threads;
+            if constexpr (WithGradient) {
+                if (begin == 0) gradient->middleRows(first, last - first).setZero();
+            }
 #pragma omp for schedule(static) reduction(+ : folded)
-            for (Eigen::Index f = begin; f < end; ++f) {
-                const Eigen::Index i = f - begin;
-                const Eigen::Vector3d a = points.row(faces_(f, 0)).transpose();
-                const Eigen::Vector3d b = points.row(faces_(f, 1)).transpose();
-                const Eigen::Vector3d c = points.row(faces_(f, 2)).transpose();
-                const double cot[3] = {cot_(f, 0), cot_(f, 1), cot_(f, 2)};
-                Eigen::Vector3d g[3];
-                const double e = param_detail::face_energy<WithGradient>(a, b, c, area_(f), cot,
-                                                                         shape_weight, omega(i), g);
-                if (!std::isfinite(e)) {
-                    ++folded;
-                    energy(i) = 0.0;
-                    continue;
-                }
-                energy(i) = e;
-                if constexpr (WithGradient) {
-                    corner.block<1, 3>(i, 0) = g[0].transpose();
-                    corner.block<1, 3>(i, 3) = g[1].transpose();
-                    corner.block<1, 3>(i, 6) = g[2].transpose();
-                }
+            for (Eigen::Index k = 0; k < blocks; ++k) {
+                const Eigen::Index from = begin + k * kBlock;
+                const auto n = static_cast<int>(std::min<Eigen::Index>(kBlock, end - from));
+                const Eigen::Index at = k * kBlock;
+                folded += face_block<WithGradient>(points, faces_, area_, cot_, shape_weight, from,
+                                                   n, energy.data() + at, omega.data() + at,
+                                                   WithGradient ? corner.data() + 9 * at : nullptr);
             }
             // The gather to the vertices: each thread takes a range of vertices and adds their
             // corners in face order, as one thread would, so the sums are the same bits for any
             // thread count.
             if constexpr (WithGradient) {
                 if (folded == 0) {
-                    const auto threads = static_cast<Eigen::Index>(omp_get_num_threads());
-                    const auto t = static_cast<Eigen::Index>(omp_get_thread_num());
-                    const Eigen::Index first = vertices_ * t / threads;
-                    const Eigen::Index last = vertices_ * (t + 1) / threads;
                     for (Eigen::Index f = begin; f < end; ++f) {
                         for (int k = 0; k < 3; ++k) {
                             const int v = faces_(f, k);
                             if (v >= first && v < last) {
-                                gradient->row(v) += corner.block<1, 3>(f - begin, 3 * k);
+                                for (int j = 0; j < 3; ++j) {
+                                    (*gradient)(v, j) += slot(f - begin, 3 * k + j);
+                                }
                             }
+                        }
+                    }
+                    if (end == nf) {
+                        for (Eigen::Index i = first; i < last; ++i) {
+                            const Eigen::RowVector3d x = points.row(i);
+                            gradient->row(i) -= gradient->row(i).dot(x) * x;
                         }
                     }
                 }

@@ -35,7 +35,8 @@ class AuthalicEnergy {
     /// or the faces do not cover the sphere exactly once.
     [[nodiscard]] double value(const Vertices& points) const;
 
-    /// E and its gradient, projected onto the tangent plane of each point.
+    /// E and its gradient, projected onto the tangent plane of each point (where E is +infinity,
+    /// the gradient's values mean nothing).
     double value_and_gradient(const Vertices& points, Vertices& gradient) const;
 
     /// E with shape weight 0: the area term and the barrier (a stop test's measure of area

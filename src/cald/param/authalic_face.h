@@ -1,6 +1,10 @@
 #pragma once
 // One face's term of the authalic energy (authalic_energy.h), shared by the energy of the whole
 // map and by the placement of single vertices in the coarse-to-fine start (progressive_map.h).
+// The whole map's energy runs it over blocks of faces in a structure-of-arrays form of its own
+// (face_block in authalic_energy.cpp), operation for operation the same: a change here goes
+// there too (AuthalicEnergyTest.EveryFaceKeepsItsOwnBitsWhateverPathItsTermTakes compares the
+// two bit for bit).
 
 #include <Eigen/Geometry>
 #include <cmath>
