@@ -54,24 +54,57 @@ GaussNewtonMetric::GaussNewtonMetric(const TriMesh& object, const AuthalicEnergy
     }
     const auto n = static_cast<int>(object.num_vertices());
     const auto nf = static_cast<int>(faces_.rows());
-    std::vector<Eigen::Triplet<double>> t;
-    t.reserve(static_cast<std::size_t>(nf) * kEntries + 3 * static_cast<std::size_t>(n));
-    for (int i = 0; i < n; ++i) {
-        t.emplace_back(2 * i, 2 * i, 1.0);
-        t.emplace_back(2 * i + 1, 2 * i, 1.0);
-        t.emplace_back(2 * i + 1, 2 * i + 1, 1.0);
-    }
-    for (int f = 0; f < nf; ++f) {
-        const int v[3] = {faces_(f, 0), faces_(f, 1), faces_(f, 2)};
-        for (const Entry& e : kEntry) {
-            const auto [row, col] = global_position(e, v);
-            t.emplace_back(row, col, 1.0);
+    // The pattern, column by column, from each vertex's neighbours of higher index (a triplet
+    // per face entry took 21 a face and a transposed copy, fresh memory that this machine's
+    // page faults made cost more than the rest of the set-up): column 2i holds rows 2i, 2i + 1
+    // and column 2i + 1 row 2i + 1 (the vertex's block), then both hold 2j, 2j + 1 for each
+    // neighbour j > i, ascending.
+    std::vector<int> higher_begin(static_cast<std::size_t>(n) + 1, 0), higher;
+    {
+        std::vector<std::pair<int, int>> edges;
+        edges.reserve(3 * static_cast<std::size_t>(nf));
+        for (int f = 0; f < nf; ++f) {
+            for (int k = 0; k < 3; ++k) {
+                const int a = faces_(f, k), b = faces_(f, (k + 1) % 3);
+                edges.emplace_back(std::min(a, b), std::max(a, b));
+            }
+        }
+        std::sort(edges.begin(), edges.end());
+        edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+        higher.reserve(edges.size());
+        for (const auto& [a, b] : edges) {
+            ++higher_begin[static_cast<std::size_t>(a) + 1];
+            higher.push_back(b);
+        }
+        for (int i = 0; i < n; ++i) {
+            higher_begin[static_cast<std::size_t>(i) + 1] +=
+                higher_begin[static_cast<std::size_t>(i)];
         }
     }
+    const std::size_t stored = 3 * static_cast<std::size_t>(n) + 4 * higher.size();
+    if (stored > static_cast<std::size_t>(std::numeric_limits<int>::max())) {
+        throw NumericalError(function_ + ": the mesh's " + std::to_string(n) +
+                             " vertices are too many for the Gauss-Newton metric");
+    }
     matrix_.resize(2 * n, 2 * n);
-    matrix_.setFromTriplets(t.begin(), t.end());
-    matrix_.makeCompressed();
-    t = {};
+    matrix_.resizeNonZeros(static_cast<Eigen::Index>(stored));
+    int* outer = matrix_.outerIndexPtr();
+    int* inner = matrix_.innerIndexPtr();
+    int q = 0;
+    for (int i = 0; i < n; ++i) {
+        for (int s = 0; s < 2; ++s) {
+            outer[2 * i + s] = q;
+            if (s == 0) inner[q++] = 2 * i;
+            inner[q++] = 2 * i + 1;
+            for (int h = higher_begin[static_cast<std::size_t>(i)];
+                 h < higher_begin[static_cast<std::size_t>(i) + 1]; ++h) {
+                inner[q++] = 2 * higher[static_cast<std::size_t>(h)];
+                inner[q++] = 2 * higher[static_cast<std::size_t>(h)] + 1;
+            }
+        }
+    }
+    outer[2 * n] = q;
+    std::fill_n(matrix_.valuePtr(), q, 1.0);
     const auto position = [&](int row, int col) {
         const int* begin = matrix_.innerIndexPtr() + matrix_.outerIndexPtr()[col];
         const int* end = matrix_.innerIndexPtr() + matrix_.outerIndexPtr()[col + 1];
@@ -126,7 +159,9 @@ void GaussNewtonMetric::update(const Vertices& points) {
         basis.block<1, 3>(i, 0) = e1.transpose();
         basis.block<1, 3>(i, 3) = p.cross(e1).transpose();
     }
-    Eigen::Matrix<double, Eigen::Dynamic, kEntries> entries(nf, kEntries);
+    // Kept from one update to the next: fresh, its pages would be faulted in again each time.
+    Eigen::Matrix<double, Eigen::Dynamic, kEntries>& entries = entries_;
+    entries.resize(nf, kEntries);
     const double mu = shape_weight_;
     int bad = 0;
 #pragma omp parallel for schedule(static) reduction(+ : bad)

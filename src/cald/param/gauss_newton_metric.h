@@ -93,6 +93,8 @@ class GaussNewtonMetric {
     Eigen::VectorXd
         mass_values_;  ///< kMassShift times the lumped area, per value (0 off the diagonal)
     Eigen::Matrix<double, Eigen::Dynamic, 6> basis_;
+    /// The faces' entries of the last update (a buffer that update() reuses).
+    Eigen::Matrix<double, Eigen::Dynamic, 21> entries_;
     std::unique_ptr<SparseCholesky> factor_;
     int updates_ = 0;
 };
