@@ -29,6 +29,12 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(fmt REQUIRED)
 
+# No multiply and add fused into one instruction where the source has two: GCC fuses by default
+# in C++ even with -std=c++20, Clang within an expression, wherever the target has FMA. The
+# authalic energy's block form and its one-face form (param/authalic_face.h) must round alike,
+# and a map should not change with -march. (Baseline x86-64 has no FMA: no value changes there.)
+add_compile_options($<$<COMPILE_LANG_AND_ID:CXX,GNU,Clang>:-ffp-contract=off>)
+
 # Warnings belong to our targets only, never to the global flags.
 add_library(cald_warnings INTERFACE)
 target_compile_options(cald_warnings INTERFACE

@@ -1,12 +1,17 @@
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 #include <optional>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "cald/core/errors.h"
 #include "cald/core/genus_zero_mesh.h"
@@ -263,52 +268,66 @@ TEST(AuthalicEnergyTest, FacesInChunksSumAsOneLoopOverTheFacesDoes) {
 }
 
 TEST(AuthalicEnergyTest, EveryFaceKeepsItsOwnBitsWhateverPathItsTermTakes) {
-    // The energy runs its faces in blocks of structure-of-arrays loops (authalic_energy.cpp);
-    // each face's term must be face_energy's, bit for bit, on every path: the solid angle's
-    // series and atan2, the barrier near a great circle, and a refused face.
+    // The energy runs its faces in blocks of structure-of-arrays loops (face_block); each face's
+    // energy, solid angle and gradient must be face_energy's, bit for bit, on every path: the
+    // solid angle's series and atan2, the barrier near a great circle, and a refused face.
     struct Paths {
-        int series = 0, atan2 = 0, barrier = 0;
+        int series = 0, atan2 = 0, barrier = 0, refused = 0;
     };
+    const auto bits = [](double x) { return std::bit_cast<std::uint64_t>(x); };
     const double mu = 0.05;
-    const auto same_bits = [mu](const TriMesh& s, const Vertices& p) {
+    const auto same_bits = [&](const TriMesh& s, const Vertices& p) {
         Eigen::VectorXd area = face_areas(s);
         area *= 4.0 * std::numbers::pi / area.sum();
         const Eigen::Matrix<double, Eigen::Dynamic, 3> cot = corner_cotangents(s);
-        double reference = 0.0;
-        Vertices gradient = Vertices::Zero(p.rows(), 3);
+        constexpr int B = param_detail::kFaceBlock;
+        std::vector<double> energy(B), omega(B), corner(9 * B);
         Paths paths;
-        for (Eigen::Index f = 0; f < s.num_faces(); ++f) {
-            const Eigen::Vector3d a = p.row(s.F(f, 0)).transpose(),
-                                  b = p.row(s.F(f, 1)).transpose(),
-                                  c = p.row(s.F(f, 2)).transpose();
-            const Eigen::Vector3d n = (b - a).cross(c - a);
-            const double det = a.dot(n), denom = 1.0 + a.dot(b) + b.dot(c) + c.dot(a);
-            ++(denom > 0.0 && std::abs(det / denom) <= kSolidAngleSeriesLimit ? paths.series
-                                                                              : paths.atan2);
-            if (det / n.norm() < param_detail::kBarrierPlaneDistance) ++paths.barrier;
-            const double cf[3] = {cot(f, 0), cot(f, 1), cot(f, 2)};
-            Eigen::Vector3d gf[3];
-            double omega = 0.0;
-            reference += param_detail::face_energy<true>(a, b, c, area(f), cf, mu, omega, gf);
-            for (int k = 0; k < 3; ++k) gradient.row(s.F(f, k)) += gf[k].transpose();
+        for (Eigen::Index begin = 0; begin < s.num_faces(); begin += B) {
+            const auto n = static_cast<int>(std::min<Eigen::Index>(B, s.num_faces() - begin));
+            const int refused = param_detail::face_block<true>(
+                p, s.F, area, cot, mu, begin, n, energy.data(), omega.data(), corner.data());
+            EXPECT_EQ(refused,
+                      param_detail::face_block<false>(p, s.F, area, cot, mu, begin, n,
+                                                      energy.data(), omega.data(), nullptr));
+            for (int i = 0; i < n; ++i) {
+                const Eigen::Index f = begin + i;
+                const Eigen::Vector3d a = p.row(s.F(f, 0)).transpose(),
+                                      b = p.row(s.F(f, 1)).transpose(),
+                                      c = p.row(s.F(f, 2)).transpose();
+                const Eigen::Vector3d nf = (b - a).cross(c - a);
+                const double det = a.dot(nf), denom = 1.0 + a.dot(b) + b.dot(c) + c.dot(a);
+                ++(denom > 0.0 && std::abs(det / denom) <= kSolidAngleSeriesLimit ? paths.series
+                                                                                  : paths.atan2);
+                if (det / nf.norm() < param_detail::kBarrierPlaneDistance) ++paths.barrier;
+                const double cf[3] = {cot(f, 0), cot(f, 1), cot(f, 2)};
+                Eigen::Vector3d g[3];
+                double w = 0.0;
+                const double e = param_detail::face_energy<true>(a, b, c, area(f), cf, mu, w, g);
+                if (!std::isfinite(e)) {
+                    ++paths.refused;
+                    EXPECT_EQ(bits(energy[static_cast<std::size_t>(i)]), bits(0.0)) << f;
+                    EXPECT_EQ(bits(omega[static_cast<std::size_t>(i)]), bits(0.0)) << f;
+                    continue;
+                }
+                EXPECT_EQ(bits(energy[static_cast<std::size_t>(i)]), bits(e)) << f;
+                EXPECT_EQ(bits(omega[static_cast<std::size_t>(i)]), bits(w)) << f;
+                for (int k = 0; k < 3; ++k) {
+                    for (int j = 0; j < 3; ++j) {
+                        EXPECT_EQ(bits(corner[static_cast<std::size_t>((3 * k + j) * B + i)]),
+                                  bits(g[k](j)))
+                            << f << " corner " << k << " component " << j;
+                    }
+                }
+            }
+            EXPECT_EQ(refused, paths.refused);
         }
-        for (Eigen::Index i = 0; i < p.rows(); ++i) {
-            const Eigen::RowVector3d x = p.row(i);
-            gradient.row(i) -= gradient.row(i).dot(x) * x;
-        }
-        const AuthalicEnergy energy(s, mu);
-        Vertices g;
-        const double e = energy.value_and_gradient(p, g);
-        EXPECT_TRUE(std::isfinite(e));
-        EXPECT_EQ(e, reference);
-        EXPECT_EQ(energy.value(p), reference);
-        EXPECT_EQ((g - gradient).cwiseAbs().maxCoeff(), 0.0);
         return paths;
     };
-    // A Moebius map of an icosphere (320 faces: two blocks of 128 and a partial one) crowds the
-    // faces round one pole and spreads those round the other.
+    // A Moebius map of an icosphere (320 faces: two blocks and a partial one) crowds the faces
+    // round one pole and spreads those round the other.
     const TriMesh sphere = icosphere(2);
-    ASSERT_NE(sphere.num_faces() % 128, 0);
+    ASSERT_NE(sphere.num_faces() % param_detail::kFaceBlock, 0);
     // Turned first, so that no vertex is at the pole of the projection.
     Vertices p = normalized(sphere.V) *
                  Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).matrix();
@@ -321,6 +340,7 @@ TEST(AuthalicEnergyTest, EveryFaceKeepsItsOwnBitsWhateverPathItsTermTakes) {
     const Paths moebius = same_bits(sphere, p);
     EXPECT_GT(moebius.series, 0);
     EXPECT_GT(moebius.atan2, 0);
+    EXPECT_EQ(moebius.refused, 0);
     // A tetrahedron with its apex at a vertex and the other three 0.03 below the great circle
     // round it: their face is within the barrier.
     const TriMesh tet = tetrahedron();
@@ -334,13 +354,29 @@ TEST(AuthalicEnergyTest, EveryFaceKeepsItsOwnBitsWhateverPathItsTermTakes) {
     const Paths flat = same_bits(tet, q);
     EXPECT_GT(flat.barrier, 0);
     EXPECT_GT(flat.atan2, 0);
-    // A face in the partial last block turned over: refused, whatever the others.
-    const AuthalicEnergy energy(sphere, mu);
-    Vertices folded = p, g;
+    // A vertex of a face in the partial last block turned over: its faces are refused, face by
+    // face, and the energy is infinite.
+    Vertices folded = p;
     const int v = sphere.F(sphere.num_faces() - 1, 0);
     folded.row(v) = -folded.row(v);
+    EXPECT_GT(same_bits(sphere, folded).refused, 0);
+    const AuthalicEnergy energy(sphere, mu);
+    Vertices g;
     EXPECT_EQ(energy.value(folded), std::numeric_limits<double>::infinity());
     EXPECT_EQ(energy.value_and_gradient(folded, g), std::numeric_limits<double>::infinity());
+    // The whole energy and gradient are the same bits on one thread and two.
+    const int threads = omp_get_max_threads();
+    omp_set_num_threads(1);
+    Vertices g1;
+    const double e1 = energy.value_and_gradient(p, g1);
+    omp_set_num_threads(2);
+    Vertices g2;
+    const double e2 = energy.value_and_gradient(p, g2);
+    omp_set_num_threads(threads);
+    EXPECT_EQ(bits(e1), bits(e2));
+    EXPECT_TRUE(g1 == g2);
+    // A map with the wrong number of points is refused by name.
+    EXPECT_THROW((void)energy.value(p.topRows(p.rows() - 1)), InvalidArgumentError);
 }
 
 TEST(AuthalicMapTest, BananaComesOutNearlyAreaPreservingAndCertified) {

@@ -25,11 +25,13 @@ namespace cald {
 /// and 1 + a.b + b.c + c.a (Van Oosterom & Strackee), with a fast exact path for small ones.
 [[nodiscard]] double solid_angle(double det, double denominator);
 
+/// The largest |det / denominator| for which solid_angle takes solid_angle_series.
+inline constexpr double kSolidAngleSeriesLimit = 0.08;
+
 /// solid_angle's fast path: for t = det / denominator with denominator > 0 and |t| <=
 /// kSolidAngleSeriesLimit, 2 atan(t) by its odd Taylor series to t^13, which equals atan2 to
 /// rounding there (the first term left out is below t^14 / 15 < 3e-17 relative). Inline, so
 /// that a loop over many faces can run it in vector registers (authalic_energy.cpp).
-inline constexpr double kSolidAngleSeriesLimit = 0.08;
 [[nodiscard]] inline double solid_angle_series(double t) {
     const double t2 = t * t;
     const double series =
@@ -39,6 +41,7 @@ inline constexpr double kSolidAngleSeriesLimit = 0.08;
                     t2 * (-1.0 / 7.0 + t2 * (1.0 / 9.0 + t2 * (-1.0 / 11.0 + t2 * (1.0 / 13.0))))));
     return 2.0 * t * series;
 }
+
 /// Signed area of the spherical triangle with unit-vector corners a, b, c (its solid angle),
 /// positive when a, b, c run counter-clockwise seen from outside. Van Oosterom & Strackee (1983):
 /// tan(E / 2) = a . (b x c) / (1 + a . b + b . c + c . a).

@@ -10,7 +10,9 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <string>
 
+#include "cald/core/errors.h"
 #include "cald/core/geometry.h"
 #include "cald/param/authalic_face.h"
 
@@ -38,27 +40,21 @@ double AuthalicEnergy::value_and_gradient(const Vertices& points, Vertices& grad
     return evaluate<true>(points, &gradient, shape_weight_);
 }
 
-namespace {
-
-/// A block of faces at once: face_energy (authalic_face.h) for faces [begin, begin + n) of the
-/// map, as structure-of-arrays loops over the block, each step for all its faces before the
-/// next. face_energy is one chain of dependent latencies per face (a square root, an atan2, a
+/// face_block (authalic_face.h): one step for all the block's faces before the next.
+/// face_energy is one chain of dependent latencies per face (a square root, an atan2, a
 /// division, a log); here the faces' chains are independent, so the processor overlaps them,
 /// and the loops without a call or a branch run in vector registers. Every expression is
-/// face_energy's, operation for operation (the same roundings in the same order, and no
-/// contraction: ISO C++ leaves floating-point contraction off), so each face's energy, solid
-/// angle and gradient are its bits, for any block and thread count. Writes energy[i] and
-/// omega[i] (both 0 for a face face_energy refuses, counted in the return value) and, with
-/// WithGradient, corner[(3 k + j) kBlock + i]: component j of corner k's gradient (not
-/// meaningful where a face is refused). The three arrays are the block's own (restrict: the
-/// loops run in vector registers only where the compiler knows that they do not overlap).
-constexpr int kBlock = 128;
-
+/// face_energy's, operation for operation (the same roundings in the same order; the project
+/// builds with -ffp-contract=off, so neither side fuses a multiply and an add), so each face's
+/// energy, solid angle and gradient are its bits, for any block and thread count. The arrays
+/// are restrict: the loops run in vector registers only where the compiler knows that they do
+/// not overlap.
 template <bool WithGradient>
-int face_block(const Vertices& points, const Faces& faces, const Eigen::VectorXd& area,
-               const Eigen::Matrix<double, Eigen::Dynamic, 3>& cot, double mu, Eigen::Index begin,
-               int n, double* __restrict energy, double* __restrict omega,
-               double* __restrict corner) {
+int param_detail::face_block(const Vertices& points, const Faces& faces,
+                             const Eigen::VectorXd& area,
+                             const Eigen::Matrix<double, Eigen::Dynamic, 3>& cot, double mu,
+                             Eigen::Index begin, int n, double* __restrict energy,
+                             double* __restrict omega, double* __restrict corner) {
     using param_detail::kBarrierPlaneDistance;
     using param_detail::kMinChordPlaneDistance;
     const Eigen::Index np = points.rows();
@@ -69,9 +65,9 @@ int face_block(const Vertices& points, const Faces& faces, const Eigen::VectorXd
     const double* c0 = cot.data() + begin;
     const double* c1 = c0 + cot.rows();
     const double* c2 = c1 + cot.rows();
-    alignas(64) double ax[kBlock], ay[kBlock], az[kBlock], bx[kBlock], by[kBlock], bz[kBlock],
-        cx[kBlock], cy[kBlock], cz[kBlock];
-    alignas(64) double det[kBlock], denom[kBlock], norm_n[kBlock], lr[kBlock];
+    alignas(64) double ax[kFaceBlock], ay[kFaceBlock], az[kFaceBlock], bx[kFaceBlock],
+        by[kFaceBlock], bz[kFaceBlock], cx[kFaceBlock], cy[kFaceBlock], cz[kFaceBlock];
+    alignas(64) double det[kFaceBlock], denom[kFaceBlock], norm_n[kFaceBlock], lr[kFaceBlock];
     // Whether face_energy admits face i. (Every step below is computed for every face and the
     // refused ones' results dropped by selects: a loop with a branch, or with a division only
     // on one side of a select, is not put in vector registers.)
@@ -181,26 +177,36 @@ int face_block(const Vertices& points, const Faces& faces, const Eigen::VectorXd
             const double h6 = g6 + k * (abrx - p2 * scx);
             const double h7 = g7 + k * (abry - p2 * scy);
             const double h8 = g8 + k * (abrz - p2 * scz);
-            corner[0 * kBlock + i] = barrier ? h0 : g0;
-            corner[1 * kBlock + i] = barrier ? h1 : g1;
-            corner[2 * kBlock + i] = barrier ? h2 : g2;
-            corner[3 * kBlock + i] = barrier ? h3 : g3;
-            corner[4 * kBlock + i] = barrier ? h4 : g4;
-            corner[5 * kBlock + i] = barrier ? h5 : g5;
-            corner[6 * kBlock + i] = barrier ? h6 : g6;
-            corner[7 * kBlock + i] = barrier ? h7 : g7;
-            corner[8 * kBlock + i] = barrier ? h8 : g8;
+            corner[0 * kFaceBlock + i] = barrier ? h0 : g0;
+            corner[1 * kFaceBlock + i] = barrier ? h1 : g1;
+            corner[2 * kFaceBlock + i] = barrier ? h2 : g2;
+            corner[3 * kFaceBlock + i] = barrier ? h3 : g3;
+            corner[4 * kFaceBlock + i] = barrier ? h4 : g4;
+            corner[5 * kFaceBlock + i] = barrier ? h5 : g5;
+            corner[6 * kFaceBlock + i] = barrier ? h6 : g6;
+            corner[7 * kFaceBlock + i] = barrier ? h7 : g7;
+            corner[8 * kFaceBlock + i] = barrier ? h8 : g8;
         }
     }
     return folded;
 }
 
-}  // namespace
+template int param_detail::face_block<true>(const Vertices&, const Faces&, const Eigen::VectorXd&,
+                                            const Eigen::Matrix<double, Eigen::Dynamic, 3>&, double,
+                                            Eigen::Index, int, double*, double*, double*);
+template int param_detail::face_block<false>(const Vertices&, const Faces&, const Eigen::VectorXd&,
+                                             const Eigen::Matrix<double, Eigen::Dynamic, 3>&,
+                                             double, Eigen::Index, int, double*, double*, double*);
 
 template <bool WithGradient>
 double AuthalicEnergy::evaluate(const Vertices& points, Vertices* gradient,
                                 double shape_weight) const {
     constexpr double infinity = std::numeric_limits<double>::infinity();
+    if (points.rows() != vertices_) {
+        throw InvalidArgumentError("AuthalicEnergy: a map of " + std::to_string(points.rows()) +
+                                   " points for an object of " + std::to_string(vertices_) +
+                                   " vertices");
+    }
     const Eigen::Index nf = faces_.rows();
     // The faces go in chunks: each chunk's terms go to their own slots, in parallel, in blocks
     // (face_block); then the chunk's sums run in face order, and its gather to the vertices in
@@ -210,18 +216,19 @@ double AuthalicEnergy::evaluate(const Vertices& points, Vertices* gradient,
     // faces for its vertices: twice the index reads on two threads. The gradient's zeros (before
     // the first chunk) and its projection onto the tangent planes (after the last) are made in
     // the same parallel region, by the thread that owns the vertex.
+    using param_detail::kFaceBlock;
     constexpr Eigen::Index chunk = 1 << 15;
-    static_assert(chunk % kBlock == 0);
-    const Eigen::Index slot_blocks = (std::min(nf, chunk) + kBlock - 1) / kBlock;
-    Eigen::VectorXd energy(slot_blocks * kBlock), omega(slot_blocks * kBlock);
-    Eigen::VectorXd corner(WithGradient ? 9 * slot_blocks * kBlock : 0);
+    static_assert(chunk % kFaceBlock == 0);
+    const Eigen::Index slot_blocks = (std::min(nf, chunk) + kFaceBlock - 1) / kFaceBlock;
+    Eigen::VectorXd energy(slot_blocks * kFaceBlock), omega(slot_blocks * kFaceBlock);
+    Eigen::VectorXd corner(WithGradient ? 9 * slot_blocks * kFaceBlock : 0);
     const auto slot = [&](Eigen::Index r, int component) -> double {
-        return corner((r / kBlock) * 9 * kBlock + component * kBlock + r % kBlock);
+        return corner((r / kFaceBlock) * 9 * kFaceBlock + component * kFaceBlock + r % kFaceBlock);
     };
     double total_energy = 0.0, total_area = 0.0;
     for (Eigen::Index begin = 0; begin < nf; begin += chunk) {
         const Eigen::Index end = std::min(nf, begin + chunk);
-        const Eigen::Index blocks = (end - begin + kBlock - 1) / kBlock;
+        const Eigen::Index blocks = (end - begin + kFaceBlock - 1) / kFaceBlock;
         int folded = 0;
 #pragma omp parallel
         {
@@ -234,12 +241,12 @@ double AuthalicEnergy::evaluate(const Vertices& points, Vertices* gradient,
             }
 #pragma omp for schedule(static) reduction(+ : folded)
             for (Eigen::Index k = 0; k < blocks; ++k) {
-                const Eigen::Index from = begin + k * kBlock;
-                const auto n = static_cast<int>(std::min<Eigen::Index>(kBlock, end - from));
-                const Eigen::Index at = k * kBlock;
-                folded += face_block<WithGradient>(points, faces_, area_, cot_, shape_weight, from,
-                                                   n, energy.data() + at, omega.data() + at,
-                                                   WithGradient ? corner.data() + 9 * at : nullptr);
+                const Eigen::Index from = begin + k * kFaceBlock;
+                const auto n = static_cast<int>(std::min<Eigen::Index>(kFaceBlock, end - from));
+                const Eigen::Index at = k * kFaceBlock;
+                folded += param_detail::face_block<WithGradient>(
+                    points, faces_, area_, cot_, shape_weight, from, n, energy.data() + at,
+                    omega.data() + at, WithGradient ? corner.data() + 9 * at : nullptr);
             }
             // The gather to the vertices: each thread takes a range of vertices and adds their
             // corners in face order, as one thread would, so the sums are the same bits for any
@@ -273,7 +280,8 @@ double AuthalicEnergy::evaluate(const Vertices& points, Vertices* gradient,
     }
     // Every face positive and the area 4 pi: a covering of degree one (bijectivity.h).
     if (std::abs(total_area - 4.0 * std::numbers::pi) > std::numbers::pi) return infinity;
-    return total_energy;
+    // An admitted face's term is finite on a checked object; a NaN would not pass for a value.
+    return std::isfinite(total_energy) ? total_energy : infinity;
 }
 
 }  // namespace cald

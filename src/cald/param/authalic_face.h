@@ -2,15 +2,17 @@
 // One face's term of the authalic energy (authalic_energy.h), shared by the energy of the whole
 // map and by the placement of single vertices in the coarse-to-fine start (progressive_map.h).
 // The whole map's energy runs it over blocks of faces in a structure-of-arrays form of its own
-// (face_block in authalic_energy.cpp), operation for operation the same: a change here goes
-// there too (AuthalicEnergyTest.EveryFaceKeepsItsOwnBitsWhateverPathItsTermTakes compares the
-// two bit for bit).
+// (face_block, below), operation for operation the same: a change here goes there too
+// (AuthalicEnergyTest.EveryFaceKeepsItsOwnBitsWhateverPathItsTermTakes compares the two face by
+// face, bit for bit). Both are the same bits only where the compiler fuses no multiply and add
+// into one instruction: the project builds with -ffp-contract=off (CMakeLists.txt).
 
 #include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
 
 #include "cald/core/sphere.h"
+#include "cald/core/trimesh.h"
 
 namespace cald::param_detail {
 
@@ -45,25 +47,30 @@ inline Eigen::Vector3d solid_angle_derivative(const Eigen::Vector3d& q, const Ei
 /// sphere).
 /// Corners: 3 for the whole map's energy; 1 for a vertex's fan, whose faces move at their first
 /// corner only (the same gradient[0], bit for bit, without the other two).
+/// x . y summed as (x0 y0 + x1 y1) + x2 y2, whatever Eigen's reductions do on the target:
+/// face_block (authalic_energy.cpp) sums in this order too.
+inline double dot3(const Eigen::Vector3d& x, const Eigen::Vector3d& y) {
+    return x.x() * y.x() + x.y() * y.y() + x.z() * y.z();
+}
+
 template <bool WithGradient, int Corners = 3>
 inline double face_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                           const Eigen::Vector3d& c, double area, const double* cot, double mu,
                           double& omega, Eigen::Vector3d* gradient) {
     const Eigen::Vector3d ab = b - a, ac = c - a, bc = c - b;
     const Eigen::Vector3d n = ab.cross(ac);  // chord normal, |n| = 2 S
-    const double det = a.dot(n);             // a . (b x c) without cancellation
-    const double norm_n = n.norm();
+    const double det = dot3(a, n);           // a . (b x c) without cancellation
+    const double norm_n = std::sqrt(dot3(n, n));
     if (!(det > kMinChordPlaneDistance * norm_n)) {
         omega = 0.0;
         return std::numeric_limits<double>::infinity();
     }
-    const double denom = 1.0 + a.dot(b) + b.dot(c) + c.dot(a);
+    const double denom = 1.0 + dot3(a, b) + dot3(b, c) + dot3(c, a);
     omega = solid_angle(det, denom);
     const double A = area;
     const double log_ratio = std::log(omega / A);
     const double S = 0.5 * norm_n;
-    const double Q =
-        0.5 * (cot[0] * bc.squaredNorm() + cot[1] * ac.squaredNorm() + cot[2] * ab.squaredNorm());
+    const double Q = 0.5 * (cot[0] * dot3(bc, bc) + cot[1] * dot3(ac, ac) + cot[2] * dot3(ab, ab));
     const double mips = Q / S;
     // The area term weighted by the mean of object and sphere area: weighted by object area
     // alone, a region that the map inflates (little object, much sphere) costs almost nothing,
@@ -110,5 +117,18 @@ inline double face_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
     }
     return energy;
 }
+
+/// The faces of a block in face_energy's form, structure of arrays (authalic_energy.cpp).
+inline constexpr int kFaceBlock = 128;
+
+/// face_energy for faces [begin, begin + n) of a map, n <= kFaceBlock, all at once: energy[i]
+/// and omega[i] (both 0 for a face face_energy refuses; the return value counts them) and, with
+/// WithGradient, corner[(3 k + j) kFaceBlock + i], component j of corner k's gradient (not
+/// meaningful where a face is refused). The three arrays must not overlap. Each value is
+/// face_energy's, bit for bit. `area` and `cot` are the object's, as in face_energy.
+template <bool WithGradient>
+int face_block(const Vertices& points, const Faces& faces, const Eigen::VectorXd& area,
+               const Eigen::Matrix<double, Eigen::Dynamic, 3>& cot, double mu, Eigen::Index begin,
+               int n, double* energy, double* omega, double* corner);
 
 }  // namespace cald::param_detail

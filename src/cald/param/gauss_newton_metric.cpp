@@ -66,7 +66,7 @@ GaussNewtonMetric::GaussNewtonMetric(const TriMesh& object, const AuthalicEnergy
         for (int f = 0; f < nf; ++f) {
             for (int k = 0; k < 3; ++k) {
                 const int a = faces_(f, k), b = faces_(f, (k + 1) % 3);
-                edges.emplace_back(std::min(a, b), std::max(a, b));
+                if (a != b) edges.emplace_back(std::min(a, b), std::max(a, b));
             }
         }
         std::sort(edges.begin(), edges.end());

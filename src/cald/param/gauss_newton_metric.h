@@ -93,7 +93,9 @@ class GaussNewtonMetric {
     Eigen::VectorXd
         mass_values_;  ///< kMassShift times the lumped area, per value (0 off the diagonal)
     Eigen::Matrix<double, Eigen::Dynamic, 6> basis_;
-    /// The faces' entries of the last update (a buffer that update() reuses).
+    /// The faces' entries of the last update, a buffer that update() reuses: 168 bytes a face
+    /// for the metric's life (about 2 MB at 6k vertices; the metric is made up to 20k,
+    /// AuthalicOptions::gauss_newton_max_vertices).
     Eigen::Matrix<double, Eigen::Dynamic, 21> entries_;
     std::unique_ptr<SparseCholesky> factor_;
     int updates_ = 0;
