@@ -377,6 +377,13 @@ TEST(AuthalicEnergyTest, EveryFaceKeepsItsOwnBitsWhateverPathItsTermTakes) {
     EXPECT_TRUE(g1 == g2);
     // A map with the wrong number of points is refused by name.
     EXPECT_THROW((void)energy.value(p.topRows(p.rows() - 1)), InvalidArgumentError);
+    try {
+        (void)energy.value(p.topRows(p.rows() - 1));
+    } catch (const InvalidArgumentError& e) {
+        EXPECT_NE(std::string(e.what()).find("161 points for an object of 162 vertices"),
+                  std::string::npos)
+            << e.what();
+    }
 }
 
 TEST(AuthalicMapTest, BananaComesOutNearlyAreaPreservingAndCertified) {

@@ -55,8 +55,6 @@ int param_detail::face_block(const Vertices& points, const Faces& faces,
                              const Eigen::Matrix<double, Eigen::Dynamic, 3>& cot, double mu,
                              Eigen::Index begin, int n, double* __restrict energy,
                              double* __restrict omega, double* __restrict corner) {
-    using param_detail::kBarrierPlaneDistance;
-    using param_detail::kMinChordPlaneDistance;
     const Eigen::Index np = points.rows();
     const double* px = points.data();
     const double* py = px + np;

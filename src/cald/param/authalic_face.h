@@ -38,6 +38,12 @@ inline Eigen::Vector3d solid_angle_derivative(const Eigen::Vector3d& q, const Ei
     return scale * (denom * q.cross(r) - det * (q + r));
 }
 
+/// x . y summed as (x0 y0 + x1 y1) + x2 y2, whatever Eigen's reductions do on the target:
+/// face_block (authalic_energy.cpp) sums in this order too.
+inline double dot3(const Eigen::Vector3d& x, const Eigen::Vector3d& y) {
+    return x.x() * y.x() + x.y() * y.y() + x.z() * y.z();
+}
+
 /// (A + omega) / 2 log^2(omega / A) + mu A (Q / S - 2) + A max(0, h0 / h - 1)^2, with h = det / |n|
 /// and h0 = kBarrierPlaneDistance (above), for the spherical triangle (a, b, c),
 /// whose object triangle has area `area` (scaled to total 4 pi) and corner cotangents `cot` at
@@ -47,12 +53,6 @@ inline Eigen::Vector3d solid_angle_derivative(const Eigen::Vector3d& q, const Ei
 /// sphere).
 /// Corners: 3 for the whole map's energy; 1 for a vertex's fan, whose faces move at their first
 /// corner only (the same gradient[0], bit for bit, without the other two).
-/// x . y summed as (x0 y0 + x1 y1) + x2 y2, whatever Eigen's reductions do on the target:
-/// face_block (authalic_energy.cpp) sums in this order too.
-inline double dot3(const Eigen::Vector3d& x, const Eigen::Vector3d& y) {
-    return x.x() * y.x() + x.y() * y.y() + x.z() * y.z();
-}
-
 template <bool WithGradient, int Corners = 3>
 inline double face_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                           const Eigen::Vector3d& c, double area, const double* cot, double mu,

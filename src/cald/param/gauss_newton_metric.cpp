@@ -18,7 +18,7 @@
 namespace cald::param_detail {
 namespace {
 
-constexpr int kEntries = 21;  // a face's lower-triangle entries: 3 diagonal blocks of 3, 3 of 4
+constexpr int kEntries = GaussNewtonMetric::kFaceEntries;
 
 /// (row, column) in the face's 6 x 6 block of entry e, in the order the values are made: the
 /// diagonal blocks' (0,0), (1,0), (1,1) for corners 0, 1, 2; then the blocks of corners (0,1),

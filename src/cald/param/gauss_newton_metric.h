@@ -43,6 +43,9 @@ class GaussNewtonMetric {
     /// Weight of the lumped vertex areas (object scaled to 4 pi) added to the diagonal: far
     /// below the face terms (about 1 an object area), enough to keep the factor definite.
     static constexpr double kMassShift = 1e-4;
+    /// A face's entries in the lower triangle of the metric: 3 diagonal 2 x 2 blocks of 3, and
+    /// 3 off-diagonal blocks of 4.
+    static constexpr int kFaceEntries = 21;
 
     /// The pattern (two rows a vertex, coupled along the edges) and its analysis (they depend
     /// on the object alone).
@@ -96,7 +99,7 @@ class GaussNewtonMetric {
     /// The faces' entries of the last update, a buffer that update() reuses: 168 bytes a face
     /// for the metric's life (about 2 MB at 6k vertices; the metric is made up to 20k,
     /// AuthalicOptions::gauss_newton_max_vertices).
-    Eigen::Matrix<double, Eigen::Dynamic, 21> entries_;
+    Eigen::Matrix<double, Eigen::Dynamic, kFaceEntries> entries_;
     std::unique_ptr<SparseCholesky> factor_;
     int updates_ = 0;
 };
