@@ -186,6 +186,7 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
         j["area_target"] = {{"target", target},
                             {"rounds", a.area_target_rounds},
                             {"rounds_undone", a.area_target_rounds_undone},
+                            {"rounds_carried", a.area_target_rounds_carried},
                             {"shape_weight", a.shape_weight},
                             {"met", target > 0.0 ? nlohmann::ordered_json(worst <= target)
                                                  : nlohmann::ordered_json()}};

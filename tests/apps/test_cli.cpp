@@ -239,6 +239,8 @@ TEST(CliTest, MapAreaTargetLowersTheShapeWeightOrSaysWhyNot) {
         "met");
     EXPECT_NE(met_out.find(": met, shape weight lowered"), std::string::npos) << met_out;
     EXPECT_GE(met.at("area_target").at("rounds").get<int>(), 1);
+    EXPECT_LE(met.at("area_target").at("rounds_carried").get<int>(),
+              met.at("area_target").at("rounds").get<int>());
     EXPECT_LT(met.at("area_target").at("shape_weight").get<double>(), 0.01);
     EXPECT_TRUE(met.at("area_target").at("met").get<bool>());
     EXPECT_TRUE(met.at("bijectivity").at("certified").get<bool>());

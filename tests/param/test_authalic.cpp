@@ -517,6 +517,30 @@ TEST(AuthalicMapTest, AnAreaTargetTheMapMissesLowersTheShapeWeightUntilMet) {
     }
 }
 
+TEST(AuthalicMapTest, AreaTargetRoundsStartOnTheGaussNewtonMetricOfTheDescentBefore) {
+    const GenusZeroMesh mesh(banana(3));
+    const AuthalicResult base = untargeted_map(mesh);
+    AuthalicOptions o;
+    o.area_target = 1.0 + 0.5 * (worst_area_distortion(base.final_metrics) - 1.0);
+    o.area_target_rounds = 4;
+    o.gauss_newton_after = 0;  // the first descent on the Gauss-Newton metric throughout
+    const AuthalicResult carried = authalic_map(mesh, o);
+    ASSERT_GE(carried.area_target_rounds, 1);
+    EXPECT_EQ(carried.area_target_rounds_carried, carried.area_target_rounds);
+    EXPECT_LE(worst_area_distortion(carried.final_metrics), o.area_target);
+    EXPECT_TRUE(carried.converged) << carried.stop_reason;
+    EXPECT_TRUE(carried.certificate.bijective());
+    // Without a Gauss-Newton metric there is none to carry: the rounds run on the Sobolev
+    // metric, and still meet the target.
+    o.gauss_newton_max_vertices = 0;
+    const AuthalicResult sobolev = authalic_map(mesh, o);
+    ASSERT_GE(sobolev.area_target_rounds, 1);
+    EXPECT_EQ(sobolev.area_target_rounds_carried, 0);
+    EXPECT_EQ(sobolev.gauss_newton_updates, 0);
+    EXPECT_LE(worst_area_distortion(sobolev.final_metrics), o.area_target);
+    EXPECT_TRUE(sobolev.certificate.bijective());
+}
+
 TEST(AuthalicMapTest, AnAreaTargetTheMapMeetsChangesNothing) {
     const GenusZeroMesh mesh(banana(2));
     AuthalicOptions loose;

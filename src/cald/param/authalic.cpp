@@ -85,9 +85,17 @@ bool uses_gauss_newton(const TriMesh& object, const AuthalicOptions& options) {
            options.max_iterations > options.gauss_newton_after;
 }
 
+/// A Gauss-Newton metric handed from one descent to the next (the area target's rounds): the
+/// first descent's, factored on a map near the round's start.
+using CarriedMetric = std::unique_ptr<param_detail::GaussNewtonMetric>;
+
+/// One descent from x. With `carried` not null: a Gauss-Newton metric that *carried holds is
+/// used from the first iteration (and updated on its schedule, with this descent's shape
+/// weight), and the descent's own Gauss-Newton metric, if it has one at the end, is left there.
 void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
              const AuthalicOptions& options, const param_detail::SparseCholesky& metric,
-             AuthalicResult& result, const std::string& function, bool with_metrics = true);
+             AuthalicResult& result, const std::string& function, bool with_metrics = true,
+             CarriedMetric* carried = nullptr);
 
 /// The early change to the Gauss-Newton metric (AuthalicOptions::gauss_newton_early_after)
 /// only where the Sobolev factor has at most this many flops per entry (the analysis' counts):
@@ -98,13 +106,15 @@ void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
 constexpr double kEarlyGaussNewtonFlops = 50.0;
 
 /// descend(), then the area target's rounds (AuthalicOptions::area_target): each from the last
-/// map, with a third of the last shape weight, on the same Sobolev metric (the object's alone),
-/// within what is left of max_iterations. Rounds that end short of the target are undone.
+/// map, with a third of the last shape weight, on the Gauss-Newton metric of the descent before
+/// where it had one (else on the same Sobolev metric, the object's alone), within what is left
+/// of max_iterations. Rounds that end short of the target are undone.
 void descend_to_area_target(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
                             const AuthalicOptions& options,
                             const param_detail::SparseCholesky& metric, AuthalicResult& result,
                             const std::string& function) {
-    descend(object, energy, std::move(x), options, metric, result, function);
+    CarriedMetric carried;
+    descend(object, energy, std::move(x), options, metric, result, function, true, &carried);
     result.shape_weight = options.shape_weight;
     const double target = options.area_target;
     // A descent that did not converge (its budget spent, or rounding) is not taken further, and
@@ -130,11 +140,13 @@ void descend_to_area_target(const TriMesh& object, const AuthalicEnergy& energy,
             };
         }
         const AuthalicEnergy lighter(object, o.shape_weight);
+        const bool carries = carried != nullptr;
         AuthalicResult next;
-        descend(object, lighter, result.points, o, metric, next, function);
+        descend(object, lighter, result.points, o, metric, next, function, true, &carried);
         result.seconds_optimise += next.seconds_optimise;
         result.seconds_gauss_newton += next.seconds_gauss_newton;
         ++result.area_target_rounds;
+        result.area_target_rounds_carried += carries ? 1 : 0;
         // A round that does not converge (its share of max_iterations spent, or rounding) or
         // does not lower the area distortion ends the rounds, short of the target.
         if (!next.converged || !(worst_area_distortion(next.final_metrics) < before)) break;
@@ -267,7 +279,8 @@ namespace {
 
 void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
              const AuthalicOptions& options, const param_detail::SparseCholesky& metric,
-             AuthalicResult& result, const std::string& function, bool with_metrics) {
+             AuthalicResult& result, const std::string& function, bool with_metrics,
+             CarriedMetric* carried) {
     const auto t0 = Clock::now();
     Vertices g;
     double e = energy.value_and_gradient(x, g);
@@ -280,6 +293,18 @@ void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
     // and of the first, from which the stop test's window holds only Gauss-Newton iterations.
     long long next_update = static_cast<long long>(options.gauss_newton_after) + 1;
     long long first_update = 0;
+    int updates_before = 0;  // a carried metric's
+    if (carried != nullptr && *carried) {
+        // A metric carried from the last descent is used as it is, from the first iteration
+        // (authalic.h, area_target), and refreshed on its schedule with this descent's weight.
+        gauss_newton = std::move(*carried);
+        gauss_newton->set_shape_weight(options.shape_weight);
+        use_gauss_newton = true;
+        updates_before = gauss_newton->updates();
+        next_update =
+            1 + static_cast<long long>(std::max(options.gauss_newton_refresh,
+                                                gauss_newton->solves_per_factorisation()));
+    }
     // A descent still far from its end after gauss_newton_early_after iterations changes then,
     // where the Gauss-Newton metric is cheap to factor (authalic.h).
     const bool early_gauss_newton =
@@ -449,7 +474,8 @@ void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
         }
     }
     result.seconds_optimise = seconds_since(t0);
-    if (gauss_newton) result.gauss_newton_updates = gauss_newton->updates();
+    if (gauss_newton) result.gauss_newton_updates = gauss_newton->updates() - updates_before;
+    if (carried != nullptr) *carried = std::move(gauss_newton);
     result.certificate = certify_spherical_map(object.F, x);
     if (!result.certificate.bijective()) {
         // Every accepted step had a finite energy, which implies the certificate; this would

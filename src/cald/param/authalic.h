@@ -117,6 +117,15 @@ struct AuthalicOptions {
     /// vertices (bench_map, session 13): the subiculum 1.048 -> 1.018, Cs 2.41 -> 2.56; the
     /// corrupted caudate 1.041 -> 1.028, Cs 1.83 -> 1.92; camel 1.079 -> 1.029, Cs 3.40 -> 3.62;
     /// dino and the knight (1.086, 1.090) undone; 0.90x the time in all.
+    /// A round starts on the Gauss-Newton metric of the descent before it, where that descent
+    /// had one (its factor as it is, on a map near the round's start; refreshed on the
+    /// schedule above with the round's weight). On the Sobolev metric, a round's energy fell so
+    /// slowly that its stop test ended it well short of the optimum of its weight (blub: Ca
+    /// 1.030 where that optimum has 1.020), and a second round was often needed. Carried
+    /// (session 15, bench_map, the ten meshes with rounds): 3,203 -> 2,646 iterations; their
+    /// time over that of the same run's map without the target 1.35x -> 1.15x; the subiculum,
+    /// blub and the bull meet the target in one round instead of two (0.65x, 0.74x, 0.84x
+    /// that ratio); Ca lower on six of the ten.
     double area_target = 1.03;
     int area_target_rounds = 2;
     AuthalicStart start_method = AuthalicStart::progressive;
@@ -161,6 +170,9 @@ struct AuthalicResult {
     /// with last.
     int area_target_rounds = 0;
     int area_target_rounds_undone = 0;
+    /// Of area_target_rounds, those that started on the Gauss-Newton metric carried from the
+    /// descent before (AuthalicOptions::area_target).
+    int area_target_rounds_carried = 0;
     double shape_weight = 0.0;
     bool converged = false;  ///< the tolerance was met, or the descent stalled (stop_reason)
     /// Why the descent stopped: "tolerance" (converged), "stall" (the energy fell by less than

@@ -79,6 +79,11 @@ class GaussNewtonMetric {
     /// that the factorisations take at most about half of its time where they fill in most.
     [[nodiscard]] int solves_per_factorisation() const;
 
+    /// The weight mu of the conformal term that the next update() assembles with; the factor of
+    /// the last update stays as it is until then (the area target's rounds, authalic.cpp, carry
+    /// the metric into a descent with a lighter weight).
+    void set_shape_weight(double shape_weight) { shape_weight_ = shape_weight; }
+
     /// Updates that succeeded (factorisations).
     [[nodiscard]] int updates() const { return updates_; }
 
