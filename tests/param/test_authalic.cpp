@@ -523,13 +523,28 @@ TEST(AuthalicMapTest, AreaTargetRoundsStartOnTheGaussNewtonMetricOfTheDescentBef
     AuthalicOptions o;
     o.area_target = 1.0 + 0.5 * (worst_area_distortion(base.final_metrics) - 1.0);
     o.area_target_rounds = 4;
-    o.gauss_newton_after = 0;  // the first descent on the Gauss-Newton metric throughout
+    o.gauss_newton_after = 0;     // the first descent on the Gauss-Newton metric throughout
+    o.gauss_newton_refresh = 10;  // and the carried one refreshed in the rounds
+    struct Restore {              // OpenMP's thread count, given back however the test ends
+        int saved = omp_get_max_threads();
+        ~Restore() { omp_set_num_threads(saved); }
+    } restore;
+    omp_set_num_threads(1);
+    const AuthalicResult one = authalic_map(mesh, o);
+    omp_set_num_threads(2);
     const AuthalicResult carried = authalic_map(mesh, o);
     ASSERT_GE(carried.area_target_rounds, 1);
     EXPECT_EQ(carried.area_target_rounds_carried, carried.area_target_rounds);
     EXPECT_LE(worst_area_distortion(carried.final_metrics), o.area_target);
     EXPECT_TRUE(carried.converged) << carried.stop_reason;
     EXPECT_TRUE(carried.certificate.bijective());
+    // The carried metric's refreshes and solves keep the map the same for any thread count.
+    EXPECT_EQ(one.points, carried.points);
+    EXPECT_EQ(one.iterations, carried.iterations);
+    // The rounds refreshed it (with their weight) beyond the first descent's updates.
+    AuthalicOptions first = o;
+    first.area_target = 0.0;
+    EXPECT_GT(carried.gauss_newton_updates, authalic_map(mesh, first).gauss_newton_updates);
     // Without a Gauss-Newton metric there is none to carry: the rounds run on the Sobolev
     // metric, and still meet the target.
     o.gauss_newton_max_vertices = 0;

@@ -116,6 +116,27 @@ TEST(GaussNewtonMetricTest, ItsConformalPartIsTheCotangentStiffnessOverTheChordA
     }
 }
 
+TEST(GaussNewtonMetricTest, ANewShapeWeightTakesEffectAtTheNextUpdate) {
+    // The area target's rounds carry a metric into a descent with a lighter weight
+    // (authalic.cpp): the factor stays until the next update, which assembles with the new one.
+    const BananaMap banana_map;
+    const auto& [mesh, points, energy] = banana_map;
+    const TriMesh& object = mesh.mesh();
+    GaussNewtonMetric carried(object, energy, 0.01, "test"), light(object, energy, 0.001, "test");
+    carried.update(points);
+    light.update(points);
+    const Eigen::SparseMatrix<double> before = carried.matrix();
+    const Vertices u = random_tangent(points, 7);
+    const Vertices solved = carried.solve(u);
+    carried.set_shape_weight(0.001);
+    EXPECT_TRUE(carried.solve(u) == solved);  // the factor as it was
+    EXPECT_EQ(Eigen::SparseMatrix<double>(carried.matrix() - before).norm(), 0.0);
+    carried.update(points);
+    EXPECT_EQ(Eigen::SparseMatrix<double>(carried.matrix() - light.matrix()).norm(), 0.0);
+    EXPECT_GT(Eigen::SparseMatrix<double>(carried.matrix() - before).norm(), 0.0);
+    EXPECT_TRUE(carried.solve(u) == light.solve(u));
+}
+
 TEST(GaussNewtonMetricTest, AFoldedMapIsRefusedByNameAndTheLastMetricIsKept) {
     const BananaMap banana_map;
     const auto& [mesh, start, energy] = banana_map;
