@@ -1,5 +1,4 @@
 #include <gtest/gtest.h>
-#include <omp.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -29,6 +28,7 @@
 #include "support/banana.h"
 #include "support/hedgehog.h"
 #include "support/test_data.h"
+#include "support/threads.h"
 
 namespace cald {
 namespace {
@@ -365,14 +365,9 @@ TEST(AuthalicEnergyTest, EveryFaceKeepsItsOwnBitsWhateverPathItsTermTakes) {
     EXPECT_EQ(energy.value(folded), std::numeric_limits<double>::infinity());
     EXPECT_EQ(energy.value_and_gradient(folded, g), std::numeric_limits<double>::infinity());
     // The whole energy and gradient are the same bits on one thread and two.
-    const int threads = omp_get_max_threads();
-    omp_set_num_threads(1);
-    Vertices g1;
-    const double e1 = energy.value_and_gradient(p, g1);
-    omp_set_num_threads(2);
-    Vertices g2;
-    const double e2 = energy.value_and_gradient(p, g2);
-    omp_set_num_threads(threads);
+    Vertices g1, g2;
+    const double e1 = test::with_threads(1, [&] { return energy.value_and_gradient(p, g1); });
+    const double e2 = test::with_threads(2, [&] { return energy.value_and_gradient(p, g2); });
     EXPECT_EQ(bits(e1), bits(e2));
     EXPECT_TRUE(g1 == g2);
     // A map with the wrong number of points is refused by name.
@@ -483,6 +478,15 @@ AuthalicResult untargeted_map(const GenusZeroMesh& mesh) {
     return authalic_map(mesh, off);
 }
 
+/// An area target halfway between the untargeted map's area distortion and none, with up to
+/// four rounds.
+AuthalicOptions halfway_target(const AuthalicResult& untargeted) {
+    AuthalicOptions o;
+    o.area_target = 1.0 + 0.5 * (worst_area_distortion(untargeted.final_metrics) - 1.0);
+    o.area_target_rounds = 4;
+    return o;
+}
+
 TEST(AuthalicMapTest, AnAreaTargetTheMapMissesLowersTheShapeWeightUntilMet) {
     const GenusZeroMesh mesh(banana(3));
     const AuthalicResult base = untargeted_map(mesh);
@@ -490,10 +494,7 @@ TEST(AuthalicMapTest, AnAreaTargetTheMapMissesLowersTheShapeWeightUntilMet) {
     EXPECT_EQ(base.shape_weight, AuthalicOptions{}.shape_weight);
     ASSERT_TRUE(base.converged);
     ASSERT_GT(worst_area_distortion(base.final_metrics), 1.001);
-    // A target halfway between the map's area distortion and none.
-    AuthalicOptions o;
-    o.area_target = 1.0 + 0.5 * (worst_area_distortion(base.final_metrics) - 1.0);
-    o.area_target_rounds = 4;
+    AuthalicOptions o = halfway_target(base);
     const AuthalicResult r = authalic_map(mesh, o);
     ASSERT_GE(r.area_target_rounds, 1);
     EXPECT_LE(r.area_target_rounds, 4);
@@ -520,19 +521,11 @@ TEST(AuthalicMapTest, AnAreaTargetTheMapMissesLowersTheShapeWeightUntilMet) {
 TEST(AuthalicMapTest, AreaTargetRoundsStartOnTheGaussNewtonMetricOfTheDescentBefore) {
     const GenusZeroMesh mesh(banana(3));
     const AuthalicResult base = untargeted_map(mesh);
-    AuthalicOptions o;
-    o.area_target = 1.0 + 0.5 * (worst_area_distortion(base.final_metrics) - 1.0);
-    o.area_target_rounds = 4;
+    AuthalicOptions o = halfway_target(base);
     o.gauss_newton_after = 0;     // the first descent on the Gauss-Newton metric throughout
     o.gauss_newton_refresh = 10;  // and the carried one refreshed in the rounds
-    struct Restore {              // OpenMP's thread count, given back however the test ends
-        int saved = omp_get_max_threads();
-        ~Restore() { omp_set_num_threads(saved); }
-    } restore;
-    omp_set_num_threads(1);
-    const AuthalicResult one = authalic_map(mesh, o);
-    omp_set_num_threads(2);
-    const AuthalicResult carried = authalic_map(mesh, o);
+    const AuthalicResult one = test::with_threads(1, [&] { return authalic_map(mesh, o); });
+    const AuthalicResult carried = test::with_threads(2, [&] { return authalic_map(mesh, o); });
     ASSERT_GE(carried.area_target_rounds, 1);
     EXPECT_EQ(carried.area_target_rounds_carried, carried.area_target_rounds);
     EXPECT_LE(worst_area_distortion(carried.final_metrics), o.area_target);
@@ -588,9 +581,7 @@ TEST(AuthalicMapTest, AreaTargetRoundsThatEndShortOfItAreUndone) {
 TEST(AuthalicMapTest, AreaTargetRoundsStopAtTheIterationBudgetAndRunFromAGivenStart) {
     const GenusZeroMesh mesh(banana(3));
     const AuthalicResult base = untargeted_map(mesh);
-    AuthalicOptions o;
-    o.area_target = 1.0 + 0.5 * (worst_area_distortion(base.final_metrics) - 1.0);
-    o.area_target_rounds = 4;
+    AuthalicOptions o = halfway_target(base);
     // No iterations left after the first descent: no round, and the first descent's map.
     o.max_iterations = base.iterations;
     const AuthalicResult spent = authalic_map(mesh, o);

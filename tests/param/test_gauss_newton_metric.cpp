@@ -1,7 +1,5 @@
 #include <gtest/gtest.h>
 
-#include <omp.h>
-
 #include <Eigen/Geometry>
 #include <Eigen/SparseCore>
 #include <cmath>
@@ -20,6 +18,7 @@
 #include "cald/param/progressive_map.h"
 #include "support/banana.h"
 #include "support/test_data.h"
+#include "support/threads.h"
 
 namespace cald {
 namespace {
@@ -244,14 +243,8 @@ TEST(GaussNewtonMetricTest, TheDescentWithItIsTheSameForOneAndTwoThreads) {
     o.gauss_newton_after = 5;
     o.gauss_newton_refresh = 20;  // updated at least twice: the refactorisation too
     o.max_iterations = 70;
-    struct Restore {  // OpenMP's thread count, given back however the test ends
-        int saved = omp_get_max_threads();
-        ~Restore() { omp_set_num_threads(saved); }
-    } restore;
-    omp_set_num_threads(1);
-    const AuthalicResult one = authalic_map(mesh, o);
-    omp_set_num_threads(2);
-    const AuthalicResult two = authalic_map(mesh, o);
+    const AuthalicResult one = test::with_threads(1, [&] { return authalic_map(mesh, o); });
+    const AuthalicResult two = test::with_threads(2, [&] { return authalic_map(mesh, o); });
     EXPECT_GE(one.gauss_newton_updates, 2);
     EXPECT_EQ(one.points, two.points);
 }

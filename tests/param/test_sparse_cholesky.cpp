@@ -2,7 +2,6 @@
 
 #include <dlfcn.h>
 #include <gtest/gtest.h>
-#include <omp.h>
 
 #include <Eigen/SparseCholesky>
 #include <cmath>
@@ -11,6 +10,7 @@
 
 #include "cald/core/errors.h"
 #include "support/metric_matrix.h"
+#include "support/threads.h"
 
 namespace cald {
 namespace {
@@ -187,12 +187,8 @@ TEST(SparseCholesky, SimplicialFormGivesTheSameBitsForOneAndTwoThreads) {
     const SparseCholesky solver(A, SparseCholesky::Ordering::automatic, Numeric::simplicial);
     ASSERT_TRUE(solver.ok());
     ASSERT_FALSE(solver.supernodal());
-    const int saved = omp_get_max_threads();
-    omp_set_num_threads(1);
-    const Eigen::MatrixXd one = solver.solve(b);
-    omp_set_num_threads(2);
-    const Eigen::MatrixXd two = solver.solve(b);
-    omp_set_num_threads(saved);
+    const Eigen::MatrixXd one = test::with_threads(1, [&] { return solver.solve(b); });
+    const Eigen::MatrixXd two = test::with_threads(2, [&] { return solver.solve(b); });
     EXPECT_TRUE(one == two);
     EXPECT_LT((A * one - b).cwiseAbs().maxCoeff(), 1e-9);
 }

@@ -1,7 +1,6 @@
 #include "cald/param/tree_solve.h"
 
 #include <gtest/gtest.h>
-#include <omp.h>
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/SparseCholesky>
@@ -9,6 +8,7 @@
 
 #include "cald/core/errors.h"
 #include "support/metric_matrix.h"
+#include "support/threads.h"
 
 namespace cald {
 namespace {
@@ -36,16 +36,6 @@ Eigen::MatrixXd right_hand_sides(Eigen::Index n, Eigen::Index columns) {
         }
     }
     return b;
-}
-
-/// Runs f with OpenMP's thread count set to `threads`, and gives the count back.
-template <class F>
-auto with_threads(int threads, F f) {
-    const int saved = omp_get_max_threads();
-    omp_set_num_threads(threads);
-    auto result = f();
-    omp_set_num_threads(saved);
-    return result;
 }
 
 void expect_solves(const Eigen::SparseMatrix<double>& A, int ordering, const char* what) {
@@ -88,8 +78,8 @@ TEST(TreeSolve, SameBitsForOneAndTwoThreads) {
     const Factor factor(A, CHOLMOD_NESDIS);
     const TreeSolve tree(factor.factor());
     ASSERT_GT(tree.shared_supernodes(), 0);
-    const Eigen::MatrixXd one = with_threads(1, [&] { return tree.solve(b); });
-    const Eigen::MatrixXd two = with_threads(2, [&] { return tree.solve(b); });
+    const Eigen::MatrixXd one = test::with_threads(1, [&] { return tree.solve(b); });
+    const Eigen::MatrixXd two = test::with_threads(2, [&] { return tree.solve(b); });
     EXPECT_TRUE(one == two);
 }
 
