@@ -537,7 +537,18 @@ TEST(AuthalicMapTest, AreaTargetRoundsStartOnTheGaussNewtonMetricOfTheDescentBef
     // The rounds refreshed it (with their weight) beyond the first descent's updates.
     AuthalicOptions first = o;
     first.area_target = 0.0;
-    EXPECT_GT(carried.gauss_newton_updates, authalic_map(mesh, first).gauss_newton_updates);
+    const int first_updates = authalic_map(mesh, first).gauss_newton_updates;
+    EXPECT_GT(carried.gauss_newton_updates, first_updates);
+    // Never refreshed, the carried metric is the rounds' only one: a round that made its own
+    // would factor it at its first iteration (gauss_newton_after 0).
+    o.gauss_newton_refresh = std::numeric_limits<int>::max();
+    first.gauss_newton_refresh = o.gauss_newton_refresh;
+    const AuthalicResult stale = authalic_map(mesh, o);
+    ASSERT_GE(stale.area_target_rounds, 1);
+    EXPECT_EQ(stale.area_target_rounds_carried, stale.area_target_rounds);
+    EXPECT_EQ(stale.gauss_newton_updates, authalic_map(mesh, first).gauss_newton_updates);
+    EXPECT_EQ(stale.gauss_newton_updates, 1);
+    EXPECT_LE(worst_area_distortion(stale.final_metrics), o.area_target);
     // Without a Gauss-Newton metric there is none to carry: the rounds run on the Sobolev
     // metric, and still meet the target.
     o.gauss_newton_max_vertices = 0;
@@ -547,6 +558,27 @@ TEST(AuthalicMapTest, AreaTargetRoundsStartOnTheGaussNewtonMetricOfTheDescentBef
     EXPECT_EQ(sobolev.gauss_newton_updates, 0);
     EXPECT_LE(worst_area_distortion(sobolev.final_metrics), o.area_target);
     EXPECT_TRUE(sobolev.certificate.bijective());
+}
+
+TEST(AuthalicMapTest, AMetricARoundMadeIsCarriedIntoTheNextRound) {
+    // From a converged map the first descent ends before its Gauss-Newton metric comes; the
+    // first round, with a lighter weight, goes on long enough to make one from its own energy,
+    // which the next rounds carry and refresh (the energy, whose faces and areas the metric
+    // reads, is kept for as long).
+    const GenusZeroMesh mesh(banana(3));
+    const AuthalicResult base = untargeted_map(mesh);
+    AuthalicOptions o;
+    o.area_target = 1.0 + 0.2 * (worst_area_distortion(base.final_metrics) - 1.0);
+    o.area_target_rounds = 4;
+    o.gauss_newton_after = 12;
+    o.gauss_newton_refresh = 5;
+    const AuthalicResult r = authalic_descent(mesh.mesh(), base.points, o);
+    ASSERT_GE(r.area_target_rounds, 2);
+    EXPECT_EQ(r.area_target_rounds_carried, r.area_target_rounds - 1);  // all but the first
+    EXPECT_GT(r.gauss_newton_updates, r.area_target_rounds);
+    EXPECT_LE(worst_area_distortion(r.final_metrics), o.area_target);
+    EXPECT_TRUE(r.converged) << r.stop_reason;
+    EXPECT_TRUE(r.certificate.bijective());
 }
 
 TEST(AuthalicMapTest, AnAreaTargetTheMapMeetsChangesNothing) {

@@ -86,13 +86,15 @@ bool uses_gauss_newton(const TriMesh& object, const AuthalicOptions& options) {
 }
 
 /// A Gauss-Newton metric handed from one descent to the next (the area target's rounds): the
-/// first descent's, factored on a map near the round's start.
+/// last one the descent before had. It refers to the faces and areas of the energy it was made
+/// with (gauss_newton_metric.h), which must outlive it.
 using CarriedMetric = std::unique_ptr<param_detail::GaussNewtonMetric>;
 
 /// One descent from x. With `carried` not null: a Gauss-Newton metric that *carried holds is
-/// used from the first iteration (and updated on its schedule, with this descent's shape
-/// weight), and the descent's own Gauss-Newton metric, if it has one at the end, is left there.
-void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
+/// used from the first iteration as it is, and updated on a schedule that starts there (with
+/// this descent's shape weight); the descent's own Gauss-Newton metric, if it has one at the
+/// end, is left in *carried. Returns whether it started on a carried metric.
+bool descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
              const AuthalicOptions& options, const param_detail::SparseCholesky& metric,
              AuthalicResult& result, const std::string& function, bool with_metrics = true,
              CarriedMetric* carried = nullptr);
@@ -113,6 +115,8 @@ void descend_to_area_target(const TriMesh& object, const AuthalicEnergy& energy,
                             const AuthalicOptions& options,
                             const param_detail::SparseCholesky& metric, AuthalicResult& result,
                             const std::string& function) {
+    // The rounds' energies live as long as the metric they may have made and handed on.
+    std::deque<AuthalicEnergy> lighter;
     CarriedMetric carried;
     descend(object, energy, std::move(x), options, metric, result, function, true, &carried);
     result.shape_weight = options.shape_weight;
@@ -139,10 +143,10 @@ void descend_to_area_target(const TriMesh& object, const AuthalicEnergy& energy,
                 options.progress({p.iteration + offset, p.energy});
             };
         }
-        const AuthalicEnergy lighter(object, o.shape_weight);
-        const bool carries = carried != nullptr;
+        lighter.emplace_back(object, o.shape_weight);
         AuthalicResult next;
-        descend(object, lighter, result.points, o, metric, next, function, true, &carried);
+        const bool carries = descend(object, lighter.back(), result.points, o, metric, next,
+                                     function, true, &carried);
         result.seconds_optimise += next.seconds_optimise;
         result.seconds_gauss_newton += next.seconds_gauss_newton;
         ++result.area_target_rounds;
@@ -277,7 +281,7 @@ AuthalicResult param_detail::authalic_descent_prepared(const TriMesh& object,
 
 namespace {
 
-void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
+bool descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
              const AuthalicOptions& options, const param_detail::SparseCholesky& metric,
              AuthalicResult& result, const std::string& function, bool with_metrics,
              CarriedMetric* carried) {
@@ -293,14 +297,17 @@ void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
     // and of the first, from which the stop test's window holds only Gauss-Newton iterations.
     long long next_update = static_cast<long long>(options.gauss_newton_after) + 1;
     long long first_update = 0;
-    int updates_before = 0;  // a carried metric's
-    if (carried != nullptr && *carried) {
+    int updates = 0;  // this descent's factorisations of the metric
+    const bool carries = carried != nullptr && *carried;
+    if (carries) {
         // A metric carried from the last descent is used as it is, from the first iteration
-        // (authalic.h, area_target), and refreshed on its schedule with this descent's weight.
+        // (authalic.h, area_target), and updated with this descent's weight on a schedule that
+        // starts here. (Counting the last descent's iterations since its update, so that a
+        // stale one is updated at once, cost one more factorisation on each of the ten shared
+        // meshes with rounds: 1.00-1.16x their time, for Ca lower by at most 0.003.)
         gauss_newton = std::move(*carried);
         gauss_newton->set_shape_weight(options.shape_weight);
         use_gauss_newton = true;
-        updates_before = gauss_newton->updates();
         next_update =
             1 + static_cast<long long>(std::max(options.gauss_newton_refresh,
                                                 gauss_newton->solves_per_factorisation()));
@@ -357,6 +364,7 @@ void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
                     first_update = it;
                 }
                 gauss_newton->update(x);
+                ++updates;
                 next_update =
                     it + static_cast<long long>(std::max(options.gauss_newton_refresh,
                                                          gauss_newton->solves_per_factorisation()));
@@ -474,7 +482,7 @@ void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
         }
     }
     result.seconds_optimise = seconds_since(t0);
-    if (gauss_newton) result.gauss_newton_updates = gauss_newton->updates() - updates_before;
+    result.gauss_newton_updates = updates;
     if (carried != nullptr) *carried = std::move(gauss_newton);
     result.certificate = certify_spherical_map(object.F, x);
     if (!result.certificate.bijective()) {
@@ -485,6 +493,7 @@ void descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
     }
     if (with_metrics) result.final_metrics = distortion_metrics(object, x);
     result.points = std::move(x);
+    return carries;
 }
 
 }  // namespace

@@ -101,8 +101,9 @@ struct AuthalicOptions {
     /// changes (scratch driver, session 13). Off where the Gauss-Newton metric is
     /// (gauss_newton_after at or above max_iterations, or a larger mesh), where
     /// gauss_newton_early_after is at or above gauss_newton_after, and in the area target's rounds,
-    /// which start from a converged map (there it stopped camel's rounds short of the target: its
-    /// stop test leaves out the area clause once the window runs under the Gauss-Newton metric).
+    /// which start from a converged map (session 13: there, on a fresh metric, it stopped camel's
+    /// rounds short of the target); a round starts on the metric carried from the descent before
+    /// instead, where there is one (area_target).
     int gauss_newton_early_after = 20;
     double gauss_newton_early_energy = 0.3;
     /// Area first. If the converged map's area distortion (the larger of Ca, eq. 3 of Shen &
@@ -114,18 +115,20 @@ struct AuthalicOptions {
     /// this off. The angle term trades area for angles; where the map cannot be both, area
     /// preservation (what SPHARM's uniform sampling of the sphere needs) comes first, as far as
     /// two rounds (a ninth of the weight) reach the target. On the shared meshes up to 15k
-    /// vertices (bench_map, session 13): the subiculum 1.048 -> 1.018, Cs 2.41 -> 2.56; the
-    /// corrupted caudate 1.041 -> 1.028, Cs 1.83 -> 1.92; camel 1.079 -> 1.029, Cs 3.40 -> 3.62;
-    /// dino and the knight (1.086, 1.090) undone; 0.90x the time in all.
+    /// vertices (bench_map, session 13, before the carried metric below): the subiculum
+    /// 1.048 -> 1.018, Cs 2.41 -> 2.56 (session 15: 1.029, Cs 2.48, in one round); the corrupted
+    /// caudate 1.041 -> 1.028, Cs 1.83 -> 1.92; camel 1.079 -> 1.029, Cs 3.40 -> 3.62; dino and
+    /// the knight (1.086, 1.090) undone; 0.90x the time in all.
     /// A round starts on the Gauss-Newton metric of the descent before it, where that descent
-    /// had one (its factor as it is, on a map near the round's start; refreshed on the
-    /// schedule above with the round's weight). On the Sobolev metric, a round's energy fell so
-    /// slowly that its stop test ended it well short of the optimum of its weight (blub: Ca
-    /// 1.030 where that optimum has 1.020), and a second round was often needed. Carried
-    /// (session 15, bench_map, the ten meshes with rounds): 3,203 -> 2,646 iterations; their
-    /// time over that of the same run's map without the target 1.35x -> 1.15x; the subiculum,
-    /// blub and the bull meet the target in one round instead of two (0.65x, 0.74x, 0.84x
-    /// that ratio); Ca lower on six of the ten.
+    /// had one: its factor as it is (made up to about two refresh intervals before the round's
+    /// start), refreshed on the schedule above, counted from the round's start, with the
+    /// round's weight. On the Sobolev metric, a round's energy fell so slowly that its stop
+    /// test ended it well short of the optimum of its weight (blub: Ca 1.030 where that optimum
+    /// has 1.020), and a second round was often needed. Carried (session 15, bench_map, the ten
+    /// meshes with rounds): 3,203 -> 2,646 iterations; their time over that of the same run's
+    /// map without the target 1.35x -> 1.15x; the subiculum, blub and the bull meet the target
+    /// in one round instead of two (0.65x, 0.74x, 0.84x that ratio); Ca lower on six of the
+    /// ten.
     double area_target = 1.03;
     int area_target_rounds = 2;
     AuthalicStart start_method = AuthalicStart::progressive;
