@@ -109,7 +109,8 @@ constexpr double kEarlyGaussNewtonFlops = 50.0;
 
 /// descend(), then the area target's rounds (AuthalicOptions::area_target): each from the last
 /// map, with a third of the last shape weight, on the Gauss-Newton metric of the descent before
-/// where it had one (else on the same Sobolev metric, the object's alone), within what is left
+/// where it had one (else on the same Sobolev metric, the object's alone, until the round makes
+/// a Gauss-Newton metric of its own after gauss_newton_after iterations), within what is left
 /// of max_iterations. Rounds that end short of the target are undone.
 void descend_to_area_target(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
                             const AuthalicOptions& options,

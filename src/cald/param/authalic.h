@@ -120,8 +120,8 @@ struct AuthalicOptions {
     /// caudate 1.041 -> 1.028, Cs 1.83 -> 1.92; camel 1.079 -> 1.029, Cs 3.40 -> 3.62; dino and
     /// the knight (1.086, 1.090) undone; 0.90x the time in all.
     /// A round starts on the Gauss-Newton metric of the descent before it, where that descent
-    /// had one: its factor as it is (made up to about two refresh intervals before the round's
-    /// start), refreshed on the schedule above, counted from the round's start, with the
+    /// had one: its factor as it is (up to one refresh interval old for each descent since its
+    /// last update), refreshed on the schedule above, counted from the round's start, with the
     /// round's weight. On the Sobolev metric, a round's energy fell so slowly that its stop
     /// test ended it well short of the optimum of its weight (blub: Ca 1.030 where that optimum
     /// has 1.020), and a second round was often needed. Carried (session 15, bench_map, the ten

@@ -48,7 +48,8 @@ class GaussNewtonMetric {
     static constexpr int kFaceEntries = 21;
 
     /// The pattern (two rows a vertex, coupled along the edges) and its analysis (they depend
-    /// on the object alone).
+    /// on the object alone). The metric refers to the energy's faces and object areas, which
+    /// must outlive it.
     /// \throw NumericalError (naming `function`) if the mesh has too many faces for int
     /// indices, or the analysis fails (out of memory)
     GaussNewtonMetric(const TriMesh& object, const AuthalicEnergy& energy, double shape_weight,
