@@ -144,6 +144,9 @@ void descend_to_area_target(const TriMesh& object, const AuthalicEnergy& energy,
                 options.progress({p.iteration + offset, p.energy});
             };
         }
+        // Only the energy of a carried metric is still referred to; without one (meshes above
+        // gauss_newton_max_vertices, 44 bytes a face each) the earlier ones go.
+        if (!carried) lighter.clear();
         lighter.emplace_back(object, o.shape_weight);
         AuthalicResult next;
         const bool carries = descend(object, lighter.back(), result.points, o, metric, next,
