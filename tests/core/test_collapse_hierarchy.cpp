@@ -67,6 +67,25 @@ TEST(CollapseHierarchyTest, EveryLevelIsAClosedGenusZeroManifold) {
     }
 }
 
+TEST(CollapseHierarchyTest, AFlatShapeReachesATetrahedronThroughForcedCollapses) {
+    // Squashed to a sliver, most collapses would leave a face of almost no area, which the
+    // geometric test refuses: the later passes collapse without it (the queue is refilled for
+    // each pass), and every level is still a closed genus-zero manifold.
+    TriMesh flat = cube(4);
+    flat.V.col(2) *= 1e-8;
+    const GenusZeroMesh mesh(std::move(flat));
+    const CollapseHierarchy h = build_collapse_hierarchy(mesh);
+    EXPECT_GT(h.forced_collapses, 0);
+    EXPECT_EQ(static_cast<Eigen::Index>(h.collapses.size()), mesh.mesh().num_vertices() - 4);
+    VertexSplitter s(h);
+    expect_genus_zero(alive_mesh(mesh.mesh(), s.faces(), s.face_alive(), s.vertex_alive()), "base");
+    while (s.remaining() > 0) {
+        const HalfEdgeCollapse& c = s.split();
+        expect_genus_zero(alive_mesh(mesh.mesh(), s.faces(), s.face_alive(), s.vertex_alive()),
+                          "after putting back vertex " + std::to_string(c.removed));
+    }
+}
+
 TEST(CollapseHierarchyTest, UndoingEverySplitGivesTheOriginalFaces) {
     const GenusZeroMesh mesh(icosphere(3));
     const CollapseHierarchy h = build_collapse_hierarchy(mesh);

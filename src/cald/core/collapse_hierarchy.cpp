@@ -46,56 +46,85 @@ struct Quadric {
     }
 };
 
+/// A collapse of `from` into `to` at `cost`. Ordered by (cost, from, to), a total order, so the
+/// run is the same every time.
 struct Candidate {
     double cost;
-    int from, to;  // collapse from -> to
-    unsigned from_version, to_version;
-    bool operator>(const Candidate& o) const {
-        if (cost != o.cost) return cost > o.cost;
-        if (from != o.from) return from > o.from;  // a total order: the same run every time
-        return to > o.to;
+    int from, to;
+    bool operator<(const Candidate& o) const {
+        if (cost != o.cost) return cost < o.cost;
+        if (from != o.from) return from < o.from;
+        return to < o.to;
     }
 };
 
-/// A 4-ary min-heap of candidates. Against std::priority_queue (binary): half the levels for
-/// a sift to cross, and the four children of a node are adjacent in memory. Candidates with
-/// the same key (cost, from, to) can differ only in their versions, and then at most one of
-/// them is current; so any heap pops the current candidates in the same sequence.
-class CandidateQueue {
+/// One way out of a vertex: its collapse into the neighbour `to`.
+struct Option {
+    double cost;
+    int to;
+    /// Popped and refused (the link condition or the geometric test) since its cost was set: it
+    /// comes back only when an end of its edge changes.
+    bool spent;
+};
+
+/// A 4-ary min-heap of vertices, each keyed by its best option, with each vertex's place in
+/// the heap kept so that its key can change where it is. Before, the queue held a candidate for
+/// each half-edge, and every collapse pushed new ones for the half-edges round the kept vertex
+/// and left the old ones in the heap, stale: about ten million at a million vertices, whose
+/// sift-downs were mostly cache misses. This one holds at most one entry a vertex and none stale.
+class VertexQueue {
   public:
+    explicit VertexQueue(std::size_t vertices) : place_(vertices, kAbsent) {}
+
     [[nodiscard]] bool empty() const { return heap_.empty(); }
-    [[nodiscard]] std::size_t size() const { return heap_.size(); }
-    void clear() { heap_.clear(); }
-    void push(const Candidate& c) {
-        heap_.push_back(c);
-        std::size_t i = heap_.size() - 1;
-        while (i > 0) {
-            const std::size_t parent = (i - 1) / 4;
-            if (!(heap_[parent] > c)) break;
-            heap_[i] = heap_[parent];
-            i = parent;
-        }
-        heap_[i] = c;
+    [[nodiscard]] const Candidate& top() const { return heap_.front(); }
+    void clear() {
+        for (const Candidate& c : heap_) place_[static_cast<std::size_t>(c.from)] = kAbsent;
+        heap_.clear();
     }
-    Candidate pop() {
-        const Candidate top = heap_.front();
+    /// Puts c.from in the queue with the key c, or changes its key to c.
+    void set(const Candidate& c) {
+        const std::size_t i = place_[static_cast<std::size_t>(c.from)];
+        if (i == kAbsent) {
+            heap_.push_back(c);
+            sift_up(heap_.size() - 1, c);
+        } else if (c < heap_[i]) {
+            sift_up(i, c);
+        } else {
+            sift_down(i, c);
+        }
+    }
+    /// Takes v out of the queue, if it is in.
+    void erase(int v) {
+        const std::size_t i = place_[static_cast<std::size_t>(v)];
+        if (i == kAbsent) return;
+        place_[static_cast<std::size_t>(v)] = kAbsent;
         const Candidate last = heap_.back();
         heap_.pop_back();
-        if (!heap_.empty()) sift_down(0, last);
-        return top;
-    }
-    /// Drops the candidates `keep` refuses and rebuilds the heap: stale candidates (an end
-    /// collapsed or changed since) are never popped as valid, so dropping them early changes
-    /// nothing but the heap's size.
-    template <class Keep>
-    void compact(Keep keep) {
-        std::erase_if(heap_, [&](const Candidate& c) { return !keep(c); });
-        for (std::size_t i = heap_.size() / 4 + 1; i-- > 0;) {
-            if (i < heap_.size()) sift_down(i, heap_[i]);
+        if (i == heap_.size()) return;
+        if (last < heap_[i]) {
+            sift_up(i, last);
+        } else {
+            sift_down(i, last);
         }
     }
 
   private:
+    static constexpr std::size_t kAbsent = static_cast<std::size_t>(-1);
+
+    void put(std::size_t i, const Candidate& c) {
+        heap_[i] = c;
+        place_[static_cast<std::size_t>(c.from)] = i;
+    }
+    void sift_up(std::size_t i, const Candidate c) {
+        while (i > 0) {
+            const std::size_t parent = (i - 1) / 4;
+            if (!(c < heap_[parent])) break;
+            put(i, heap_[parent]);
+            i = parent;
+        }
+        put(i, c);
+    }
     void sift_down(std::size_t i, const Candidate c) {
         const std::size_t n = heap_.size();
         for (;;) {
@@ -104,15 +133,17 @@ class CandidateQueue {
             std::size_t best = first;
             const std::size_t end = std::min(first + 4, n);
             for (std::size_t k = first + 1; k < end; ++k) {
-                if (heap_[best] > heap_[k]) best = k;
+                if (heap_[k] < heap_[best]) best = k;
             }
-            if (!(c > heap_[best])) break;
-            heap_[i] = heap_[best];
+            if (!(heap_[best] < c)) break;
+            put(i, heap_[best]);
             i = best;
         }
-        heap_[i] = c;
+        put(i, c);
     }
+
     std::vector<Candidate> heap_;
+    std::vector<std::size_t> place_;
 };
 
 class Collapser {
@@ -122,11 +153,13 @@ class Collapser {
           F_(mesh.F),
           vertex_faces_(static_cast<std::size_t>(mesh.num_vertices())),
           quadric_(static_cast<std::size_t>(mesh.num_vertices())),
-          version_(static_cast<std::size_t>(mesh.num_vertices()), 0),
           mark_(static_cast<std::size_t>(mesh.num_vertices()), 0),
           lock_(static_cast<std::size_t>(mesh.num_vertices()), 0),
+          deferred_flag_(static_cast<std::size_t>(mesh.num_vertices()), 0),
+          options_(static_cast<std::size_t>(mesh.num_vertices())),
           face_alive_(static_cast<std::size_t>(mesh.num_faces()), 1),
           vertex_alive_(static_cast<std::size_t>(mesh.num_vertices()), 1),
+          queue_(static_cast<std::size_t>(mesh.num_vertices())),
           alive_(mesh.num_vertices()) {
         const Eigen::VectorXd area = face_areas(mesh);
         mean_area_ = area.mean();
@@ -148,66 +181,68 @@ class Collapser {
     void run(Eigen::Index target, CollapseHierarchy& out) {
         // Pass 0 keeps the geometric test; later passes drop it, and run again as long as they
         // collapse something: an edge refused by the link condition becomes collapsible when a
-        // collapse elsewhere opens its separating triangle, but is queued again only when one
-        // of its own ends changes.
+        // collapse elsewhere opens its separating triangle, but is tried again only when one of
+        // its own ends changes.
         bool progress = true;
         for (int pass = 0; alive_ > target && (pass < 2 || progress); ++pass) {
             geometric_ = pass == 0;
             queue_.clear();
+            for (const int v : deferred_) deferred_flag_[static_cast<std::size_t>(v)] = 0;
+            deferred_.clear();
             for (Eigen::Index v = 0; v < V_.rows(); ++v) {
                 if (!vertex_alive_[static_cast<std::size_t>(v)]) continue;
+                auto& options = options_[static_cast<std::size_t>(v)];
+                options.clear();
                 for (const int w : neighbours(static_cast<int>(v), ++stamp_, scratch_a_)) {
-                    push(static_cast<int>(v), w);
+                    options.push_back({option_cost(static_cast<int>(v), w), w, false});
                 }
+                requeue(static_cast<int>(v));
             }
             progress = false;
-            deferred_.clear();
             ++epoch_;
             epoch_collapses_ = 0;
             while (alive_ > target && (!queue_.empty() || !deferred_.empty())) {
-                // An epoch ends after kEpoch collapses, or when only deferred candidates are
-                // left: its locks go, and the candidates it deferred come back.
+                // An epoch ends after kEpoch collapses, or when only deferred vertices are left:
+                // its locks go, and the vertices it deferred come back.
                 if (epoch_collapses_ == kEpoch || queue_.empty()) {
-                    for (const Candidate& d : deferred_) queue_.push(d);
-                    deferred_.clear();
                     ++epoch_;
                     epoch_collapses_ = 0;
+                    for (const int v : deferred_) {
+                        deferred_flag_[static_cast<std::size_t>(v)] = 0;
+                        requeue(v);
+                    }
+                    deferred_.clear();
                 }
-                // Most of the queue goes stale (each collapse re-queues the edges round the
-                // kept vertex). At most one candidate per half-edge is current, 2E < 6 alive, so
-                // compacting at 16 alive frees at least 10 alive each time. Measured on the
-                // shipped hippocampus subdivided to 256k vertices: the hierarchy 5.05 s -> 1.23
-                // s with the 4-ary heap and this, the same collapses.
-                if (queue_.size() > 16 * static_cast<std::size_t>(alive_)) {
-                    queue_.compact([this](const Candidate& c) { return current(c); });
-                }
-                if (queue_.empty()) continue;  // the deferred come back above, or the pass ends
-                const Candidate c = queue_.pop();
-                if (!current(c)) continue;
+                if (queue_.empty()) continue;  // the pass ends
+                const Candidate c = queue_.top();
                 if (lock_[static_cast<std::size_t>(c.from)] == epoch_) {
-                    deferred_.push_back(c);
+                    // None of its options may be taken in this epoch; they all wait for the next.
+                    queue_.erase(c.from);
+                    deferred_flag_[static_cast<std::size_t>(c.from)] = 1;
+                    deferred_.push_back(c.from);
                     continue;
                 }
-                if (!collapsible(c.from, c.to)) continue;
+                if (!collapsible(c.from, c.to)) {
+                    for (Option& o : options_[static_cast<std::size_t>(c.from)]) {
+                        if (o.to == c.to) o.spent = true;
+                    }
+                    requeue(c.from);
+                    continue;
+                }
                 collapse(c.from, c.to, out);
                 ++epoch_collapses_;
                 progress = true;
                 if (!geometric_) ++out.forced_collapses;
             }
         }
-        out.faces = std::move(F_);
+        out.faces = F_;
+        F_.resize(0, 3);
         out.face_alive = std::move(face_alive_);
         out.vertex_alive = std::move(vertex_alive_);
     }
 
   private:
     [[nodiscard]] Eigen::Vector3d position(int v) const { return V_.row(v).transpose(); }
-
-    [[nodiscard]] bool current(const Candidate& c) const {
-        const auto f = static_cast<std::size_t>(c.from), t = static_cast<std::size_t>(c.to);
-        return vertex_alive_[f] && vertex_alive_[t] && version_[f] == c.from_version &&
-               version_[t] == c.to_version;
-    }
 
     [[nodiscard]] double cost(int from, int to) const {
         Quadric q = quadric_[static_cast<std::size_t>(from)];
@@ -218,10 +253,25 @@ class Collapser {
         return std::max(q(x), 0.0) + 0.05 * mean_area_ * (x - position(from)).squaredNorm();
     }
 
-    void push(int from, int to) {
-        queue_.push({geometric_ ? cost(from, to) : (position(to) - position(from)).squaredNorm(),
-                     from, to, version_[static_cast<std::size_t>(from)],
-                     version_[static_cast<std::size_t>(to)]});
+    [[nodiscard]] double option_cost(int from, int to) const {
+        return geometric_ ? cost(from, to) : (position(to) - position(from)).squaredNorm();
+    }
+
+    /// Keys v in the queue by its best option not spent (out of the queue if it has none), unless
+    /// it waits for the next epoch.
+    void requeue(int v) {
+        if (deferred_flag_[static_cast<std::size_t>(v)]) return;
+        const Option* best = nullptr;
+        for (const Option& o : options_[static_cast<std::size_t>(v)]) {
+            if (o.spent) continue;
+            if (!best || o.cost < best->cost || (o.cost == best->cost && o.to < best->to))
+                best = &o;
+        }
+        if (best) {
+            queue_.set({best->cost, v, best->to});
+        } else {
+            queue_.erase(v);
+        }
     }
 
     /// Marks the neighbours of v with `stamp` and returns them.
@@ -237,13 +287,6 @@ class Collapser {
             }
         }
         return out;
-    }
-
-    void push_from(int v) {
-        for (const int w : neighbours(v, ++stamp_, scratch_a_)) {
-            push(v, w);
-            push(w, v);
-        }
     }
 
     [[nodiscard]] bool collapsible(int from, int to) {
@@ -332,26 +375,56 @@ class Collapser {
         vertex_alive_[static_cast<std::size_t>(from)] = 0;
         --alive_;
         quadric_[static_cast<std::size_t>(to)] += quadric_[static_cast<std::size_t>(from)];
-        ++version_[static_cast<std::size_t>(to)];
         out.collapses.push_back(c);
-        push_from(to);
+        queue_.erase(from);
+        std::vector<Option>().swap(options_[static_cast<std::size_t>(from)]);
+        // What the collapse changed: the options into `from` go, and every option out of or into
+        // `to` gets a new cost (its quadric grew) and may be tried again. The rest keep theirs;
+        // their ends' quadrics and positions are as they were.
+        auto& to_options = options_[static_cast<std::size_t>(to)];
+        to_options.clear();
+        for (const int w : neighbours(to, ++stamp_, scratch_a_)) {
+            to_options.push_back({option_cost(to, w), w, false});
+            auto& options = options_[static_cast<std::size_t>(w)];
+            bool into_to = false;
+            for (std::size_t i = 0; i < options.size();) {
+                if (options[i].to == from) {
+                    options[i] = options.back();
+                    options.pop_back();
+                    continue;
+                }
+                if (options[i].to == to) {
+                    options[i] = {option_cost(w, to), to, false};
+                    into_to = true;
+                }
+                ++i;
+            }
+            if (!into_to) options.push_back({option_cost(w, to), to, false});
+            requeue(w);
+        }
+        requeue(to);
     }
 
-    const Vertices& V_;
-    Faces F_;
+    // Row-major copies: a vertex's position, and a face's corners, in one cache line each (most
+    // of the time here is waiting for memory: column-major, each was three lines).
+    Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> V_;
+    Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor> F_;
     std::vector<std::vector<int>> vertex_faces_;
     std::vector<Quadric> quadric_;
-    std::vector<unsigned> version_, mark_;
+    std::vector<unsigned> mark_;
     /// Epochs of kEpoch collapses: a vertex next to one removed in this epoch is locked (lock_ ==
     /// epoch_), and candidates that would remove it wait in deferred_ for the next epoch.
     static constexpr int kEpoch = 64;
     std::vector<unsigned> lock_;
-    std::vector<Candidate> deferred_;
+    /// The vertices out of the queue until the epoch ends (deferred_flag_[v] for each).
+    std::vector<int> deferred_;
+    std::vector<char> deferred_flag_;
+    std::vector<std::vector<Option>> options_;
     unsigned epoch_ = 0;
     int epoch_collapses_ = 0;
     std::vector<char> face_alive_, vertex_alive_;
     std::vector<int> scratch_a_;
-    CandidateQueue queue_;
+    VertexQueue queue_;
     Eigen::Index alive_;
     double mean_area_ = 0.0;
     unsigned stamp_ = 0;
