@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cassert>
+#include <memory_resource>
 #include <string>
 #include <vector>
 
@@ -149,20 +150,28 @@ class VertexQueue {
 class Collapser {
   public:
     explicit Collapser(const TriMesh& mesh)
-        : V_(mesh.V),
+        : lists_(list_bytes(mesh)),
+          V_(mesh.V),
           F_(mesh.F),
-          vertex_faces_(static_cast<std::size_t>(mesh.num_vertices())),
+          vertex_faces_(static_cast<std::size_t>(mesh.num_vertices()), &lists_),
           quadric_(static_cast<std::size_t>(mesh.num_vertices())),
           mark_(static_cast<std::size_t>(mesh.num_vertices()), 0),
           lock_(static_cast<std::size_t>(mesh.num_vertices()), 0),
           deferred_flag_(static_cast<std::size_t>(mesh.num_vertices()), 0),
-          options_(static_cast<std::size_t>(mesh.num_vertices())),
+          options_(static_cast<std::size_t>(mesh.num_vertices()), &lists_),
           face_alive_(static_cast<std::size_t>(mesh.num_faces()), 1),
           vertex_alive_(static_cast<std::size_t>(mesh.num_vertices()), 1),
           queue_(static_cast<std::size_t>(mesh.num_vertices())),
           alive_(mesh.num_vertices()) {
         const Eigen::VectorXd area = face_areas(mesh);
         mean_area_ = area.mean();
+        {
+            std::vector<int> count(vertex_faces_.size(), 0);
+            for (Eigen::Index f = 0; f < F_.rows(); ++f) {
+                for (int k = 0; k < 3; ++k) ++count[static_cast<std::size_t>(F_(f, k))];
+            }
+            for (std::size_t v = 0; v < count.size(); ++v) vertex_faces_[v].reserve(count[v]);
+        }
         for (Eigen::Index f = 0; f < F_.rows(); ++f) {
             const Eigen::Vector3d p = V_.row(F_(f, 0)).transpose();
             Eigen::Vector3d n =
@@ -193,7 +202,9 @@ class Collapser {
                 if (!vertex_alive_[static_cast<std::size_t>(v)]) continue;
                 auto& options = options_[static_cast<std::size_t>(v)];
                 options.clear();
-                for (const int w : neighbours(static_cast<int>(v), ++stamp_, scratch_a_)) {
+                const auto& around = neighbours(static_cast<int>(v), ++stamp_, scratch_a_);
+                options.reserve(around.size());
+                for (const int w : around) {
                     options.push_back({option_cost(static_cast<int>(v), w), w, false});
                 }
                 requeue(static_cast<int>(v));
@@ -377,7 +388,7 @@ class Collapser {
         quadric_[static_cast<std::size_t>(to)] += quadric_[static_cast<std::size_t>(from)];
         out.collapses.push_back(c);
         queue_.erase(from);
-        std::vector<Option>().swap(options_[static_cast<std::size_t>(from)]);
+        options_[static_cast<std::size_t>(from)].clear();
         // What the collapse changed: the options into `from` go, and every option out of or into
         // `to` gets a new cost (its quadric grew) and may be tried again. The rest keep theirs;
         // their ends' quadrics and positions are as they were.
@@ -405,11 +416,24 @@ class Collapser {
         requeue(to);
     }
 
+    /// About what the lists below take at the start (a face in three, an option for each
+    /// half-edge, and their headers): the resource's first buffer.
+    static std::size_t list_bytes(const TriMesh& mesh) {
+        const auto v = static_cast<std::size_t>(mesh.num_vertices());
+        const auto f = static_cast<std::size_t>(mesh.num_faces());
+        return 3 * f * sizeof(int) + 3 * f * sizeof(Option) + 2 * v * sizeof(std::pmr::vector<int>);
+    }
+
+    /// The vertices' face and option lists, a few dozen bytes each, come from a few large
+    /// buffers released whole with the collapser. From the general heap, a million small
+    /// blocks, freed, stayed resident (140 MB after the hierarchy at a million vertices, seen in
+    /// the map's peak).
+    std::pmr::monotonic_buffer_resource lists_;
     // Row-major copies: a vertex's position, and a face's corners, in one cache line each (most
     // of the time here is waiting for memory: column-major, each was three lines).
     Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> V_;
     Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor> F_;
-    std::vector<std::vector<int>> vertex_faces_;
+    std::pmr::vector<std::pmr::vector<int>> vertex_faces_;
     std::vector<Quadric> quadric_;
     std::vector<unsigned> mark_;
     /// Epochs of kEpoch collapses: a vertex next to one removed in this epoch is locked (lock_ ==
@@ -419,7 +443,7 @@ class Collapser {
     /// The vertices out of the queue until the epoch ends (deferred_flag_[v] for each).
     std::vector<int> deferred_;
     std::vector<char> deferred_flag_;
-    std::vector<std::vector<Option>> options_;
+    std::pmr::vector<std::pmr::vector<Option>> options_;
     unsigned epoch_ = 0;
     int epoch_collapses_ = 0;
     std::vector<char> face_alive_, vertex_alive_;
