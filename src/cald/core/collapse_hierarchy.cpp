@@ -47,7 +47,8 @@ struct Quadric {
     }
 };
 
-/// A collapse of `from` into `to` at `cost`. Ordered by (cost, from, to), a total order, so the
+/// A collapse of `from` into `to` at `cost`. Ordered by (cost, from, to), a total order for
+/// finite costs (the mesh checks refuse non-finite coordinates), so the
 /// run is the same every time.
 struct Candidate {
     double cost;
@@ -63,8 +64,9 @@ struct Candidate {
 struct Option {
     double cost;
     int to;
-    /// Popped and refused (the link condition or the geometric test) since its cost was set: it
-    /// comes back only when an end of its edge changes.
+    /// Popped and refused (the link condition, or the geometric test; in the later passes, the
+    /// test for faces of no area) since its cost was set: it comes back when an end of its edge
+    /// changes, or at the next pass.
     bool spent;
 };
 
@@ -247,7 +249,6 @@ class Collapser {
             }
         }
         out.faces = F_;
-        F_.resize(0, 3);
         out.face_alive = std::move(face_alive_);
         out.vertex_alive = std::move(vertex_alive_);
     }
@@ -416,12 +417,17 @@ class Collapser {
         requeue(to);
     }
 
-    /// About what the lists below take at the start (a face in three, an option for each
-    /// half-edge, and their headers): the resource's first buffer.
+    /// The resource's first buffer: twice what the lists take at the start (a face in three, an
+    /// option for each half-edge, and their headers). A monotonic resource does not reuse what a
+    /// list gives up when it grows (the kept vertices' lists, the lists rebuilt at a pass), and
+    /// the lists asked for about 1.5x the start's in all on the meshes a review measured; with
+    /// half of it, a second buffer of 1.5x came after the first. Only the pages touched are
+    /// resident.
     static std::size_t list_bytes(const TriMesh& mesh) {
         const auto v = static_cast<std::size_t>(mesh.num_vertices());
         const auto f = static_cast<std::size_t>(mesh.num_faces());
-        return 3 * f * sizeof(int) + 3 * f * sizeof(Option) + 2 * v * sizeof(std::pmr::vector<int>);
+        return 2 * (3 * f * sizeof(int) + 3 * f * sizeof(Option) +
+                    2 * v * sizeof(std::pmr::vector<int>));
     }
 
     /// The vertices' face and option lists, a few dozen bytes each, come from a few large
@@ -437,7 +443,8 @@ class Collapser {
     std::vector<Quadric> quadric_;
     std::vector<unsigned> mark_;
     /// Epochs of kEpoch collapses: a vertex next to one removed in this epoch is locked (lock_ ==
-    /// epoch_), and candidates that would remove it wait in deferred_ for the next epoch.
+    /// epoch_), and a locked vertex whose best option comes to the top waits, out of the queue,
+    /// in deferred_ for the next epoch.
     static constexpr int kEpoch = 64;
     std::vector<unsigned> lock_;
     /// The vertices out of the queue until the epoch ends (deferred_flag_[v] for each).
