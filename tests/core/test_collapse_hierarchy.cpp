@@ -54,9 +54,8 @@ TEST(CollapseHierarchyTest, ReachesATetrahedron) {
     EXPECT_EQ(static_cast<Eigen::Index>(h.collapses.size()), mesh.mesh().num_vertices() - 4);
 }
 
-TEST(CollapseHierarchyTest, EveryLevelIsAClosedGenusZeroManifold) {
-    const GenusZeroMesh mesh(cube(4));
-    const CollapseHierarchy h = build_collapse_hierarchy(mesh);
+/// The base mesh and every level after it, split by split, as closed genus-zero manifolds.
+void expect_every_level_genus_zero(const GenusZeroMesh& mesh, const CollapseHierarchy& h) {
     VertexSplitter s(h);
     expect_genus_zero(alive_mesh(mesh.mesh(), s.faces(), s.face_alive(), s.vertex_alive()), "base");
     while (s.remaining() > 0) {
@@ -65,6 +64,11 @@ TEST(CollapseHierarchyTest, EveryLevelIsAClosedGenusZeroManifold) {
         expect_genus_zero(alive_mesh(mesh.mesh(), s.faces(), s.face_alive(), s.vertex_alive()),
                           "after putting back vertex " + std::to_string(c.removed));
     }
+}
+
+TEST(CollapseHierarchyTest, EveryLevelIsAClosedGenusZeroManifold) {
+    const GenusZeroMesh mesh(cube(4));
+    expect_every_level_genus_zero(mesh, build_collapse_hierarchy(mesh));
 }
 
 TEST(CollapseHierarchyTest, AFlatShapeReachesATetrahedronThroughForcedCollapses) {
@@ -77,13 +81,7 @@ TEST(CollapseHierarchyTest, AFlatShapeReachesATetrahedronThroughForcedCollapses)
     const CollapseHierarchy h = build_collapse_hierarchy(mesh);
     EXPECT_GT(h.forced_collapses, 0);
     EXPECT_EQ(static_cast<Eigen::Index>(h.collapses.size()), mesh.mesh().num_vertices() - 4);
-    VertexSplitter s(h);
-    expect_genus_zero(alive_mesh(mesh.mesh(), s.faces(), s.face_alive(), s.vertex_alive()), "base");
-    while (s.remaining() > 0) {
-        const HalfEdgeCollapse& c = s.split();
-        expect_genus_zero(alive_mesh(mesh.mesh(), s.faces(), s.face_alive(), s.vertex_alive()),
-                          "after putting back vertex " + std::to_string(c.removed));
-    }
+    expect_every_level_genus_zero(mesh, h);
 }
 
 TEST(CollapseHierarchyTest, UndoingEverySplitGivesTheOriginalFaces) {

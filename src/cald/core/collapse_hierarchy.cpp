@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cassert>
 #include <memory_resource>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -91,10 +92,8 @@ class VertexQueue {
         if (i == kAbsent) {
             heap_.push_back(c);
             sift_up(heap_.size() - 1, c);
-        } else if (c < heap_[i]) {
-            sift_up(i, c);
         } else {
-            sift_down(i, c);
+            replace(i, c);
         }
     }
     /// Takes v out of the queue, if it is in.
@@ -104,17 +103,20 @@ class VertexQueue {
         place_[static_cast<std::size_t>(v)] = kAbsent;
         const Candidate last = heap_.back();
         heap_.pop_back();
-        if (i == heap_.size()) return;
-        if (last < heap_[i]) {
-            sift_up(i, last);
-        } else {
-            sift_down(i, last);
-        }
+        if (i < heap_.size()) replace(i, last);
     }
 
   private:
     static constexpr std::size_t kAbsent = static_cast<std::size_t>(-1);
 
+    /// c in the place of the entry at i, sifted whichever way its key moved.
+    void replace(std::size_t i, const Candidate& c) {
+        if (c < heap_[i]) {
+            sift_up(i, c);
+        } else {
+            sift_down(i, c);
+        }
+    }
     void put(std::size_t i, const Candidate& c) {
         heap_[i] = c;
         place_[static_cast<std::size_t>(c.from)] = i;
@@ -202,13 +204,7 @@ class Collapser {
             deferred_.clear();
             for (Eigen::Index v = 0; v < V_.rows(); ++v) {
                 if (!vertex_alive_[static_cast<std::size_t>(v)]) continue;
-                auto& options = options_[static_cast<std::size_t>(v)];
-                options.clear();
-                const auto& around = neighbours(static_cast<int>(v), ++stamp_, scratch_a_);
-                options.reserve(around.size());
-                for (const int w : around) {
-                    options.push_back({option_cost(static_cast<int>(v), w), w, false});
-                }
+                (void)fill_options(static_cast<int>(v));
                 requeue(static_cast<int>(v));
             }
             progress = false;
@@ -269,18 +265,27 @@ class Collapser {
         return geometric_ ? cost(from, to) : (position(to) - position(from)).squaredNorm();
     }
 
+    /// v's options made afresh, one into each neighbour, none spent; returns the neighbours.
+    const std::vector<int>& fill_options(int v) {
+        auto& options = options_[static_cast<std::size_t>(v)];
+        options.clear();
+        const auto& around = neighbours(v, ++stamp_, scratch_a_);
+        options.reserve(around.size());
+        for (const int w : around) options.push_back({option_cost(v, w), w, false});
+        return around;
+    }
+
     /// Keys v in the queue by its best option not spent (out of the queue if it has none), unless
     /// it waits for the next epoch.
     void requeue(int v) {
         if (deferred_flag_[static_cast<std::size_t>(v)]) return;
-        const Option* best = nullptr;
+        std::optional<Candidate> best;
         for (const Option& o : options_[static_cast<std::size_t>(v)]) {
-            if (o.spent) continue;
-            if (!best || o.cost < best->cost || (o.cost == best->cost && o.to < best->to))
-                best = &o;
+            const Candidate c{o.cost, v, o.to};
+            if (!o.spent && (!best || c < *best)) best = c;
         }
         if (best) {
-            queue_.set({best->cost, v, best->to});
+            queue_.set(*best);
         } else {
             queue_.erase(v);
         }
@@ -393,10 +398,7 @@ class Collapser {
         // What the collapse changed: the options into `from` go, and every option out of or into
         // `to` gets a new cost (its quadric grew) and may be tried again. The rest keep theirs;
         // their ends' quadrics and positions are as they were.
-        auto& to_options = options_[static_cast<std::size_t>(to)];
-        to_options.clear();
-        for (const int w : neighbours(to, ++stamp_, scratch_a_)) {
-            to_options.push_back({option_cost(to, w), w, false});
+        for (const int w : fill_options(to)) {
             auto& options = options_[static_cast<std::size_t>(w)];
             bool into_to = false;
             for (std::size_t i = 0; i < options.size();) {
