@@ -3,6 +3,7 @@
 #include <dlfcn.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/CholmodSupport>
 #include <Eigen/SparseCholesky>
 #include <cmath>
 #include <thread>
@@ -43,14 +44,40 @@ Eigen::SparseMatrix<double> dense_matrix(int n) {
     return A;
 }
 
+/// The 7-point Laplacian of a k x k x k grid plus the identity: a 3D pattern, whose factor
+/// fills in far more than a surface's.
+Eigen::SparseMatrix<double> grid_laplacian(int k) {
+    const auto at = [k](int x, int y, int z) { return (x * k + y) * k + z; };
+    std::vector<Eigen::Triplet<double>> t;
+    for (int x = 0; x < k; ++x) {
+        for (int y = 0; y < k; ++y) {
+            for (int z = 0; z < k; ++z) {
+                const int i = at(x, y, z);
+                t.emplace_back(i, i, 7.0);
+                const int next[3][3] = {{x + 1, y, z}, {x, y + 1, z}, {x, y, z + 1}};
+                for (const auto& n : next) {
+                    if (n[0] == k || n[1] == k || n[2] == k) continue;
+                    const int j = at(n[0], n[1], n[2]);
+                    t.emplace_back(i, j, -1.0);
+                    t.emplace_back(j, i, -1.0);
+                }
+            }
+        }
+    }
+    Eigen::SparseMatrix<double> A(k * k * k, k * k * k);
+    A.setFromTriplets(t.begin(), t.end());
+    return A;
+}
+
 /// The solutions of A x = b from four factorisations made at once, on four threads.
-std::vector<Eigen::MatrixXd> factored_at_once(const Eigen::SparseMatrix<double>& A,
-                                              const Eigen::MatrixXd& b, Numeric numeric) {
+std::vector<Eigen::MatrixXd> factored_at_once(
+    const Eigen::SparseMatrix<double>& A, const Eigen::MatrixXd& b, Numeric numeric,
+    SparseCholesky::Ordering ordering = SparseCholesky::Ordering::automatic) {
     std::vector<Eigen::MatrixXd> solutions(4);
     std::vector<std::thread> threads;
     for (std::size_t k = 0; k < solutions.size(); ++k) {
         threads.emplace_back([&, k] {
-            const SparseCholesky solver(A, SparseCholesky::Ordering::automatic, numeric);
+            const SparseCholesky solver(A, ordering, numeric);
             solutions[k] = solver.solve(b);
         });
     }
@@ -151,6 +178,49 @@ TEST(SparseCholesky, ConcurrentSimplicialFactorisationsGiveTheSameBits) {
     const std::vector<Eigen::MatrixXd> solutions = factored_at_once(A, b, Numeric::simplicial);
     for (std::size_t k = 0; k < solutions.size(); ++k) {
         EXPECT_TRUE(solutions[k] == expected) << "factorisation " << k;
+    }
+}
+
+// The default ordering runs AMD alone first (outside the lock on the analyses) and CHOLMOD's
+// default choice only where it may try METIS: the analysis is the default's either way. The
+// surfaces keep AMD without trying METIS; the 28^3 grid fills in enough for METIS, which wins.
+TEST(SparseCholesky, AutomaticOrderingIsCholmodsDefault) {
+    int amd = 0, metis = 0;
+    for (const Eigen::SparseMatrix<double>& A :
+         {laplacian_plus_mass(3), laplacian_plus_mass(5), grid_laplacian(20), grid_laplacian(28)}) {
+        Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> reference;
+        reference.cholmod().print = 0;
+        reference.analyzePattern(A);
+        const cholmod_common& c = reference.cholmod();
+        ASSERT_GE(c.selected, 0);
+        const int chosen = c.method[c.selected].ordering;
+        amd += chosen == CHOLMOD_AMD;
+        metis += chosen == CHOLMOD_METIS;
+        const SparseCholesky solver(A, SparseCholesky::Ordering::automatic,
+                                    SparseCholesky::AnalyseOnly{});
+        EXPECT_EQ(solver.factor_entries(), c.lnz) << A.rows() << " rows";
+        EXPECT_EQ(solver.factor_flops(), c.fl) << A.rows() << " rows";
+    }
+    EXPECT_EQ(amd, 3);
+    EXPECT_EQ(metis, 1);
+}
+
+// METIS, under CHOLMOD's nested dissection, draws on the C library's rand(), one state for the
+// whole process, and seeds it at each call: two orderings at once interleave their draws, and
+// their factors (the same matrix, another order) differ in the last bits. authalic_map orders
+// the full mesh's metric that way beside the start's largest levels (at 1M vertices its map
+// was not the same from run to run). Without the lock on the analyses this failed in most runs.
+TEST(SparseCholesky, ConcurrentNestedDissectionsGiveTheSameBits) {
+    const Eigen::SparseMatrix<double> A = laplacian_plus_mass(5);
+    const Eigen::MatrixXd b = right_hand_sides(A.rows());
+    constexpr auto nested = SparseCholesky::Ordering::nested_dissection;
+    const Eigen::MatrixXd expected = SparseCholesky(A, nested, Numeric::supernodal).solve(b);
+    for (int round = 0; round < 3; ++round) {
+        const std::vector<Eigen::MatrixXd> solutions =
+            factored_at_once(A, b, Numeric::supernodal, nested);
+        for (std::size_t k = 0; k < solutions.size(); ++k) {
+            EXPECT_TRUE(solutions[k] == expected) << "round " << round << ", factorisation " << k;
+        }
     }
 }
 

@@ -75,6 +75,41 @@ class SerialBlas {
     int saved_ = 0;
 };
 
+/// The lock that the analyses take in turn. CHOLMOD's orderings call METIS (nested dissection,
+/// and the default's AMD-or-METIS choice), and Debian's METIS draws its random numbers from the
+/// C library's rand(): one state for the whole process, which METIS seeds (srand) at each call.
+/// Two orderings at once interleave their draws, and each then orders the matrix otherwise than
+/// it would alone: the same matrix, another factor, other last bits. authalic_map orders the
+/// full mesh's metric beside the start's largest levels, and at 1M vertices the levels'
+/// orderings changed from run to run, and the map with them. The numeric factorisations, which
+/// draw nothing, still run at once.
+std::mutex& analysis_mutex() {
+    static std::mutex mutex;
+    return mutex;
+}
+
+/// The entries of the matrix's lower triangle, its diagonal included: CHOLMOD's nnz(A) for a
+/// symmetric matrix.
+double lower_entries(const Eigen::SparseMatrix<double>& pattern) {
+    double count = 0.0;
+    for (Eigen::Index col = 0; col < pattern.outerSize(); ++col) {
+        for (Eigen::SparseMatrix<double>::InnerIterator it(pattern, col); it; ++it) {
+            count += it.row() >= col ? 1.0 : 0.0;
+        }
+    }
+    return count;
+}
+
+/// Whether CHOLMOD's default ordering would try METIS after an AMD ordering with these counts:
+/// where AMD's factor has at least 500 flops per entry and 5 entries per matrix entry
+/// (cholmod_analyze.c). CHOLMOD tests its AMD run's estimates, these are the analysis' exact
+/// counts: the margin of a tenth lets the default decide near the threshold.
+bool metis_may_be_tried(double flops, double factor_entries, double matrix_entries) {
+    constexpr double margin = 0.9;
+    return flops >= margin * 500.0 * factor_entries &&
+           factor_entries >= margin * 5.0 * matrix_entries;
+}
+
 }  // namespace
 
 /// Where the supernodal factorisation stops paying: flops per factor entry (sparse_cholesky.h).
@@ -219,12 +254,28 @@ SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& pattern, Order
     c.print = 0;  // the library never prints: a failure is ok() == false, for the caller to report
     // Eigen's supernodal wrapper keeps the factor supernodal (supernodal = CHOLMOD_SUPERNODAL,
     // final_asis), which is what TreeSolve reads.
+    const SerialBlas serial;
     if (ordering == Ordering::nested_dissection) {
         c.nmethods = 1;
         c.method[0].ordering = CHOLMOD_NESDIS;
+        const std::lock_guard<std::mutex> lock(analysis_mutex());
+        factor_->llt.analyzePattern(pattern);
+    } else {
+        // CHOLMOD's default tries AMD, then METIS where AMD's fill is high (below), and keeps
+        // the ordering with the fewer entries. AMD draws no random numbers, so it runs first
+        // alone, outside the lock; the default runs after it, under the lock, only where it
+        // would try METIS. (The small matrices, which never get there, do not wait for a large
+        // one's nested dissection: at 1M vertices the start's first level waited 3.2 s for the
+        // full mesh's.) The result is the default's in either case.
+        c.nmethods = 1;
+        c.method[0].ordering = CHOLMOD_AMD;
+        factor_->llt.analyzePattern(pattern);
+        if (c.status >= CHOLMOD_OK && metis_may_be_tried(c.fl, c.lnz, lower_entries(pattern))) {
+            c.nmethods = 0;
+            const std::lock_guard<std::mutex> lock(analysis_mutex());
+            factor_->llt.analyzePattern(pattern);
+        }
     }
-    const SerialBlas serial;
-    factor_->llt.analyzePattern(pattern);
     // Eigen's wrapper does not look at the analysis' status before factoring, and a failed one
     // (out of memory) leaves no factor to factor into.
     analysed_ = c.status >= CHOLMOD_OK;

@@ -40,6 +40,15 @@
 //   count set to 1 and left there (a program that embeds cald and wants its BLAS threads back
 //   sets them after). sparse_cholesky.cpp says why. Another BLAS (Debian's reference BLAS is
 //   single-threaded) is left alone.
+// - The orderings take turns. METIS, under CHOLMOD's nested dissection and its default's
+//   AMD-or-METIS choice, draws on the C library's rand(), whose one state the whole process
+//   shares, and reseeds it at each call: two orderings at once interleave their draws and give
+//   other orderings, other factors, other last bits (at 1M vertices authalic_map's start orders
+//   its largest levels beside the full mesh's metric, and its map changed from run to run). So
+//   an analysis that may call METIS holds a process-wide lock; AMD, which draws nothing, is run
+//   first outside it, and the default's choice only where METIS may pay. The numeric
+//   factorisations still run at once. A program that embeds cald and calls rand() or srand() on
+//   another thread while a map runs can still move an ordering.
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
