@@ -18,4 +18,4 @@ add_executable(cald_app
     surface_runner.cpp)
 set_target_properties(cald_app PROPERTIES OUTPUT_NAME cald)
 target_link_libraries(cald_app PRIVATE cald::cald CLI11::CLI11 nlohmann_json::nlohmann_json
-    fmt::fmt cald_warnings)
+    fmt::fmt OpenMP::OpenMP_CXX cald_warnings)

@@ -3,6 +3,8 @@
 //   0 ok, 1 usage, 2 I/O, 3 invalid mesh, 4 numerical failure.
 
 #include <fmt/format.h>
+#include <omp.h>
+
 #include <CLI/CLI.hpp>
 
 #include <iostream>
@@ -15,6 +17,16 @@ int main(int argc, char** argv) {
     CLI::App app{"cald: spherical mapping and SPHARM shape models for closed genus-zero surfaces"};
     app.set_version_flag("--version", "cald 0.1.0");
     app.require_subcommand(1);
+    // OpenMP's own default is a thread per core. Several maps at once on one machine (a cohort's
+    // jobs) each want --threads 1: on 2 cores, two 64k-vertex maps at once on two threads each
+    // took 10.0 and 10.6 s, against 2.4 s alone, since libgomp's waiting threads spin on the
+    // cores the others need. The output is the same for any count.
+    int threads = 0;
+    app.add_option("--threads", threads,
+                   "OpenMP threads for the maps and fits (0: one per core, OpenMP's default); "
+                   "1 for each of several runs at once. The output is the same for any count")
+        ->check(CLI::Range(0, 4096));
+    app.fallthrough();
     Action action;
     add_check_command(app, action);
     add_map_command(app, action);
@@ -34,6 +46,7 @@ int main(int argc, char** argv) {
         const int code = app.exit(e);
         return code == 0 ? exit_ok : exit_usage;
     }
+    if (threads > 0) omp_set_num_threads(threads);
     try {
         return action ? action() : exit_usage;
     } catch (const cald::IoError& e) {

@@ -1,6 +1,7 @@
 #include "map_runner.h"
 
 #include <fmt/format.h>
+#include <omp.h>
 
 #include <array>
 #include <chrono>
@@ -146,6 +147,7 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
     j["vertices"] = run.input_vertices;
     j["faces"] = run.input_faces;
     j["reoriented"] = run.reoriented;
+    j["threads"] = omp_get_max_threads();
     if (request.method == "authalic") {
         const AuthalicResult& a = run.authalic;
         j["seconds"] = {{"read", run.seconds_read},       {"initial", a.seconds_start},

@@ -172,6 +172,28 @@ TEST(CliTest, MapIsTheSameForOneAndTwoThreads) {
     EXPECT_EQ(slurp(dir / "1.off"), slurp(dir / "2.off"));
 }
 
+TEST(CliTest, ThreadsOptionSetsTheThreadCountAndKeepsTheMap) {
+    const test::TempDir dir;
+    write_mesh(dir / "e.off", ellipsoid({2.0, 1.0, 0.8}, 4));
+    const std::string mesh = quote((dir / "e.off").string());
+    // Before the subcommand and after it (the option falls through to the program).
+    const Outcome one =
+        cald("--threads 1 map -q " + mesh + " -o " + quote((dir / "1.off").string()) +
+             " --report " + quote((dir / "1.json").string()));
+    ASSERT_EQ(one.code, 0) << one.err;
+    const Outcome two = cald("map -q " + mesh + " -o " + quote((dir / "2.off").string()) +
+                             " --report " + quote((dir / "2.json").string()) + " --threads 2");
+    ASSERT_EQ(two.code, 0) << two.err;
+    EXPECT_EQ(nlohmann::json::parse(slurp(dir / "1.json")).at("threads"), 1);
+    EXPECT_EQ(nlohmann::json::parse(slurp(dir / "2.json")).at("threads"), 2);
+    EXPECT_EQ(slurp(dir / "1.off"), slurp(dir / "2.off"));
+    const Outcome bad =
+        cald("--threads -1 map -q " + mesh + " -o " + quote((dir / "x.off").string()));
+    EXPECT_EQ(bad.code, 1);
+    EXPECT_NE(bad.err.find("--threads"), std::string::npos) << bad.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "x.off"));
+}
+
 TEST(CliTest, MapRefusesAMeshThatFailsTheCheckBeforeAnyWork) {
     const test::TempDir dir;
     write_mesh(dir / "t.off", torus(2.0, 0.5, 16, 8));
