@@ -4,7 +4,8 @@
 //
 //   build/release/bench/bench_map_scaling [--method authalic|cald|both] [--meshes DIR]
 //                                         [--only NAME] [--max-vertices N] [--max-iterations N]
-//                                         [--threads-check] [--csv OUT.csv] [--markdown OUT.md]
+//                                         [--threads-check] [--repeat N] [--csv OUT.csv]
+//                                         [--markdown OUT.md]
 //
 // Meshes: med_hippocampus_spharmpdm_1002v.off, peer_brain.off and igea_134kv.off.gz from DIR
 // (default ../shared/data/meshes); --only NAME takes instead every mesh in DIR whose file name
@@ -29,6 +30,11 @@
 // child sets them before the exec, because OpenMP and OpenBLAS read them when they are loaded,
 // not when they are used. The rows show a hash of the sphere points; the summary says whether
 // the two maps are bit-identical.
+//
+// --repeat N: the largest version in the run is mapped by the authalic method N times more
+// (each a child of its own, as the rows above); the summary says whether all its N + 1 runs
+// gave bit-identical points. (Before session 17, two orderings at once could draw on one random
+// state, and the 1M map changed from run to run: sparse_cholesky.h.)
 //
 // --max-iterations N bounds the authalic map (default: AuthalicOptions' default), so a run on
 // the largest versions can be bounded; CALD keeps its own defaults.
@@ -460,7 +466,7 @@ int usage() {
     std::fprintf(stderr,
                  "usage: bench_map_scaling [--method authalic|cald|both] [--meshes DIR] "
                  "[--only NAME] [--max-vertices N] [--max-iterations N] [--threads-check] "
-                 "[--csv F] [--markdown F]\n");
+                 "[--repeat N] [--csv F] [--markdown F]\n");
     return 1;
 }
 
@@ -477,6 +483,7 @@ int main(int argc, char** argv) {
     long max_vertices = std::numeric_limits<long>::max();
     int max_iterations = -1;
     bool threads_check = false;
+    int repeat = 0;
     std::string csv_path, markdown_path, only;
     std::vector<std::string> methods{"authalic"};
     for (int i = 1; i < argc; ++i) {
@@ -492,6 +499,9 @@ int main(int argc, char** argv) {
             if (max_iterations < 0) return usage();
         } else if (a == "--threads-check") {
             threads_check = true;
+        } else if (a == "--repeat" && i + 1 < argc) {
+            repeat = std::stoi(argv[++i]);
+            if (repeat < 0) return usage();
         } else if (a == "--csv" && i + 1 < argc) {
             csv_path = argv[++i];
         } else if (a == "--markdown" && i + 1 < argc) {
@@ -601,12 +611,27 @@ int main(int argc, char** argv) {
                                         cholmod ? "1" : "0"};
     };
 
+    // --repeat: the largest version's authalic points, hash -> runs.
+    const Version* largest = versions.empty()
+                                 ? nullptr
+                                 : &*std::max_element(versions.begin(), versions.end(),
+                                                      [](const Version& a, const Version& b) {
+                                                          return a.vertices < b.vertices;
+                                                      });
+    std::map<std::string, int> repeat_hashes;
+    int repeat_runs = 0;
+    const auto count_repeat = [&](const Child& child) {
+        ++repeat_runs;
+        if (const auto h = child.values.find("hash"); h != child.values.end())
+            ++repeat_hashes[h->second];
+    };
     int runs = 0, failed = 0, certified = 0;
     double seconds = 0.0;
     for (const Version& v : versions) {
         for (const std::string& method : methods) {
             const Child child = run_child(child_args(v, method, true), 0);
             emit(cells(v.name, method, 0, child));
+            if (repeat > 0 && &v == largest && method == "authalic") count_repeat(child);
             ++runs;
             failed += !child.failure.empty();
             certified += number(child, "certified").value_or(0.0) != 0.0;
@@ -635,6 +660,26 @@ int main(int argc, char** argv) {
                       "OMP_NUM_THREADS=OPENBLAS_NUM_THREADS=1 and =2 bit-identical: %s",
                       smallest.name.c_str(), static_cast<long>(smallest.vertices),
                       same ? "yes" : "no");
+        lines.emplace_back(line);
+    }
+    if (repeat > 0 && largest != nullptr) {
+        for (int k = repeat_runs > 0 ? 1 : 0; k <= repeat; ++k) {
+            const Child child = run_child(child_args(*largest, "authalic", false), 0);
+            emit(cells(largest->name, "authalic", 0, child));
+            count_repeat(child);
+        }
+        int with_points = 0;
+        std::string counts;
+        for (const auto& [hash, n] : repeat_hashes) {
+            with_points += n;
+            counts += (counts.empty() ? "" : ", ") + hash + " x" + std::to_string(n);
+        }
+        std::snprintf(
+            line, sizeof line,
+            "repeat check, %s at %ld vertices: %d authalic runs, %d with points, "
+            "all bit-identical: %s (%s)",
+            largest->name.c_str(), static_cast<long>(largest->vertices), repeat_runs, with_points,
+            with_points == repeat_runs && repeat_hashes.size() == 1 ? "yes" : "no", counts.c_str());
         lines.emplace_back(line);
     }
     std::printf("\n");
