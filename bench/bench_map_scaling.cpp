@@ -32,8 +32,9 @@
 // the two maps are bit-identical.
 //
 // --repeat N: the largest version in the run is mapped by the authalic method N times more
-// (each a child of its own, as the rows above); the summary says whether all its N + 1 runs
-// gave bit-identical points. (Before session 17, two orderings at once could draw on one random
+// (each a child of its own, its rows after the others; N + 1 times with --method cald, which
+// maps no authalic version first); the summary says whether all its runs gave bit-identical
+// points. (Before session 17, two orderings at once could draw on one random
 // state, and the 1M map changed from run to run: sparse_cholesky.h.)
 //
 // --max-iterations N bounds the authalic map (default: AuthalicOptions' default), so a run on
@@ -674,13 +675,12 @@ int main(int argc, char** argv) {
             with_points += n;
             counts += (counts.empty() ? "" : ", ") + hash + " x" + std::to_string(n);
         }
-        std::snprintf(
-            line, sizeof line,
-            "repeat check, %s at %ld vertices: %d authalic runs, %d with points, "
-            "all bit-identical: %s (%s)",
-            largest->name.c_str(), static_cast<long>(largest->vertices), repeat_runs, with_points,
-            with_points == repeat_runs && repeat_hashes.size() == 1 ? "yes" : "no", counts.c_str());
-        lines.emplace_back(line);
+        lines.push_back("repeat check, " + largest->name + " at " +
+                        std::to_string(largest->vertices) +
+                        " vertices: " + std::to_string(repeat_runs) + " authalic runs, " +
+                        std::to_string(with_points) + " with points, all bit-identical: " +
+                        (with_points == repeat_runs && repeat_hashes.size() == 1 ? "yes" : "no") +
+                        " (" + counts + ")");
     }
     std::printf("\n");
     for (const std::string& l : lines) std::printf("%s\n", l.c_str());

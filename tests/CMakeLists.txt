@@ -15,8 +15,8 @@ function(cald_test name)
         CALD_EXECUTABLE="$<TARGET_FILE:cald_app>")
     # ctest runs the tests side by side (-j2 in CI), each on as many OpenMP threads as there are
     # cores; with libgomp's default spin (300,000 rounds before a waiting thread sleeps) the
-    # waiting threads hold the cores that the others need: the Release run took 86 s, 48 s with
-    # 3,000 rounds (2 cores). The spin count changes no result.
+    # waiting threads hold the cores that the others need: the Release run took 86 s, and 48 and
+    # 56 s in two runs with 3,000 rounds (2 cores). The spin count changes no result.
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600
         ENVIRONMENT "GOMP_SPINCOUNT=3000")
 endfunction()

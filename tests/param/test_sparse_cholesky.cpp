@@ -182,27 +182,28 @@ TEST(SparseCholesky, ConcurrentSimplicialFactorisationsGiveTheSameBits) {
 }
 
 // The default ordering runs AMD alone first (outside the lock on the analyses) and CHOLMOD's
-// default choice only where it may try METIS: the analysis is the default's either way. The
-// surfaces keep AMD without trying METIS; the 28^3 grid fills in enough for METIS, which wins.
+// default choice only where, by CHOLMOD's own test, it tries METIS: the analysis is the
+// default's either way. The matrices take both ways: the surfaces and the 20^3 grid keep AMD
+// untried by METIS, the 24^3 and 28^3 grids fill in enough for METIS to be tried.
 TEST(SparseCholesky, AutomaticOrderingIsCholmodsDefault) {
-    int amd = 0, metis = 0;
+    bool untried = false, tried = false;
     for (const Eigen::SparseMatrix<double>& A :
-         {laplacian_plus_mass(3), laplacian_plus_mass(5), grid_laplacian(20), grid_laplacian(28)}) {
+         {laplacian_plus_mass(3), laplacian_plus_mass(5), grid_laplacian(20), grid_laplacian(24),
+          grid_laplacian(28)}) {
         Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> reference;
         reference.cholmod().print = 0;
         reference.analyzePattern(A);
         const cholmod_common& c = reference.cholmod();
-        ASSERT_GE(c.selected, 0);
-        const int chosen = c.method[c.selected].ordering;
-        amd += chosen == CHOLMOD_AMD;
-        metis += chosen == CHOLMOD_METIS;
+        ASSERT_GE(c.status, CHOLMOD_OK);
+        // The default's methods: the user's ordering (none), AMD, METIS (-1 where not tried).
+        (c.method[2].lnz >= 0.0 ? tried : untried) = true;
         const SparseCholesky solver(A, SparseCholesky::Ordering::automatic,
                                     SparseCholesky::AnalyseOnly{});
         EXPECT_EQ(solver.factor_entries(), c.lnz) << A.rows() << " rows";
         EXPECT_EQ(solver.factor_flops(), c.fl) << A.rows() << " rows";
     }
-    EXPECT_EQ(amd, 3);
-    EXPECT_EQ(metis, 1);
+    EXPECT_TRUE(untried);
+    EXPECT_TRUE(tried);
 }
 
 // METIS, under CHOLMOD's nested dissection, draws on the C library's rand(), one state for the

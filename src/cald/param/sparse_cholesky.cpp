@@ -88,26 +88,24 @@ std::mutex& analysis_mutex() {
     return mutex;
 }
 
-/// The entries of the matrix's lower triangle, its diagonal included: CHOLMOD's nnz(A) for a
-/// symmetric matrix.
-double lower_entries(const Eigen::SparseMatrix<double>& pattern) {
-    double count = 0.0;
+/// CHOLMOD's nnz(A) for its test below: the entries strictly below the diagonal, plus n (what
+/// cholmod_amd counts, the diagonal whether stored or not).
+double amd_matrix_entries(const Eigen::SparseMatrix<double>& pattern) {
+    double count = static_cast<double>(pattern.rows());
     for (Eigen::Index col = 0; col < pattern.outerSize(); ++col) {
         for (Eigen::SparseMatrix<double>::InnerIterator it(pattern, col); it; ++it) {
-            count += it.row() >= col ? 1.0 : 0.0;
+            count += it.row() > col ? 1.0 : 0.0;
         }
     }
     return count;
 }
 
-/// Whether CHOLMOD's default ordering would try METIS after an AMD ordering with these counts:
-/// where AMD's factor has at least 500 flops per entry and 5 entries per matrix entry
-/// (cholmod_analyze.c). CHOLMOD tests its AMD run's estimates, these are the analysis' exact
-/// counts: the margin of a tenth lets the default decide near the threshold.
-bool metis_may_be_tried(double flops, double factor_entries, double matrix_entries) {
-    constexpr double margin = 0.9;
-    return flops >= margin * 500.0 * factor_entries &&
-           factor_entries >= margin * 5.0 * matrix_entries;
+/// Whether CHOLMOD's default ordering would go on to METIS after AMD: its own test
+/// (cholmod_analyze.c), on AMD's estimates of the factor's flops and entries, which an analysis
+/// keeps in its method's record: unless AMD's factor has under 500 flops an entry or under 5
+/// entries a matrix entry.
+bool default_tries_metis(double amd_flops, double amd_entries, double matrix_entries) {
+    return !(amd_flops < 500.0 * amd_entries || amd_entries < 5.0 * matrix_entries);
 }
 
 }  // namespace
@@ -264,13 +262,15 @@ SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& pattern, Order
         // CHOLMOD's default tries AMD, then METIS where AMD's fill is high (below), and keeps
         // the ordering with the fewer entries. AMD draws no random numbers, so it runs first
         // alone, outside the lock; the default runs after it, under the lock, only where it
-        // would try METIS. (The small matrices, which never get there, do not wait for a large
-        // one's nested dissection: at 1M vertices the start's first level waited 3.2 s for the
-        // full mesh's.) The result is the default's in either case.
+        // would try METIS, by its own test. (The small matrices, which never get there, do not
+        // wait for a large one's nested dissection: at 1M vertices the start's first level
+        // waited 3.2 s for the full mesh's.) The result is the default's in either case.
+        // (Where AMD fails, out of memory, the default would go on to METIS too.)
         c.nmethods = 1;
         c.method[0].ordering = CHOLMOD_AMD;
         factor_->llt.analyzePattern(pattern);
-        if (c.status >= CHOLMOD_OK && metis_may_be_tried(c.fl, c.lnz, lower_entries(pattern))) {
+        if (c.status < CHOLMOD_OK ||
+            default_tries_metis(c.method[0].fl, c.method[0].lnz, amd_matrix_entries(pattern))) {
             c.nmethods = 0;
             const std::lock_guard<std::mutex> lock(analysis_mutex());
             factor_->llt.analyzePattern(pattern);

@@ -45,10 +45,11 @@
 //   shares, and reseeds it at each call: two orderings at once interleave their draws and give
 //   other orderings, other factors, other last bits (at 1M vertices authalic_map's start orders
 //   its largest levels beside the full mesh's metric, and its map changed from run to run). So
-//   an analysis that may call METIS holds a process-wide lock; AMD, which draws nothing, is run
-//   first outside it, and the default's choice only where METIS may pay. The numeric
-//   factorisations still run at once. A program that embeds cald and calls rand() or srand() on
-//   another thread while a map runs can still move an ordering.
+//   an analysis that may call METIS holds a process-wide lock. AMD, which draws nothing, runs
+//   first outside it, and the default's choice after it, under the lock, only where CHOLMOD's
+//   own test on AMD's counts would try METIS. The numeric factorisations still run at once. A
+//   program that embeds cald and calls rand() or srand() on another thread while a map runs can
+//   still move an ordering.
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
