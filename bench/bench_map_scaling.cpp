@@ -34,8 +34,8 @@
 // --repeat N: the largest version in the run is mapped by the authalic method N times more
 // (each a child of its own, its rows after the others; N + 1 times with --method cald, which
 // maps no authalic version first); the summary says whether all its runs gave bit-identical
-// points. (Before session 17, two orderings at once could draw on one random
-// state, and the 1M map changed from run to run: sparse_cholesky.h.)
+// points. (Before session 17, two orderings at once could draw on one random state, and the
+// 1M map changed from run to run: sparse_cholesky.h.)
 //
 // --max-iterations N bounds the authalic map (default: AuthalicOptions' default), so a run on
 // the largest versions can be bounded; CALD keeps its own defaults.

@@ -75,14 +75,8 @@ class SerialBlas {
     int saved_ = 0;
 };
 
-/// The lock that the analyses take in turn. CHOLMOD's orderings call METIS (nested dissection,
-/// and the default's AMD-or-METIS choice), and Debian's METIS draws its random numbers from the
-/// C library's rand(): one state for the whole process, which METIS seeds (srand) at each call.
-/// Two orderings at once interleave their draws, and each then orders the matrix otherwise than
-/// it would alone: the same matrix, another factor, other last bits. authalic_map orders the
-/// full mesh's metric beside the start's largest levels, and at 1M vertices the levels'
-/// orderings changed from run to run, and the map with them. The numeric factorisations, which
-/// draw nothing, still run at once.
+/// The lock that the analyses which may call METIS take in turn: METIS draws on the C
+/// library's rand(), one state for the process (sparse_cholesky.h, "the orderings take turns").
 std::mutex& analysis_mutex() {
     static std::mutex mutex;
     return mutex;
@@ -259,13 +253,12 @@ SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& pattern, Order
         const std::lock_guard<std::mutex> lock(analysis_mutex());
         factor_->llt.analyzePattern(pattern);
     } else {
-        // CHOLMOD's default tries AMD, then METIS where AMD's fill is high (below), and keeps
-        // the ordering with the fewer entries. AMD draws no random numbers, so it runs first
-        // alone, outside the lock; the default runs after it, under the lock, only where it
-        // would try METIS, by its own test. (The small matrices, which never get there, do not
-        // wait for a large one's nested dissection: at 1M vertices the start's first level
-        // waited 3.2 s for the full mesh's.) The result is the default's in either case.
-        // (Where AMD fails, out of memory, the default would go on to METIS too.)
+        // CHOLMOD's default tries AMD, then METIS where AMD's fill is high, and keeps the
+        // ordering with the fewer entries. AMD alone first, outside the lock; the default after
+        // it, under the lock, only where its own test would try METIS (or AMD failed, out of
+        // memory, when it would go on to METIS too): the result is the default's either way,
+        // and the small matrices do not wait for a large one's nested dissection (at 1M
+        // vertices the start's first level waited 3.2 s for the full mesh's).
         c.nmethods = 1;
         c.method[0].ordering = CHOLMOD_AMD;
         factor_->llt.analyzePattern(pattern);
