@@ -28,8 +28,9 @@
 // --threads-check: the smallest version in the run is mapped by the authalic method twice
 // more, with OMP_NUM_THREADS and OPENBLAS_NUM_THREADS set to 1 and then 2 in the child. The
 // child sets them before the exec, because OpenMP and OpenBLAS read them when they are loaded,
-// not when they are used. The rows show a hash of the sphere points; the summary says whether
-// the two maps are bit-identical.
+// not when they are used. (On one thread the metric and the start's levels are also made in
+// turn rather than ahead, AuthalicOptions::work_ahead, so the check covers that too.) The rows
+// show a hash of the sphere points; the summary says whether the two maps are bit-identical.
 //
 // --repeat N: the largest version in the run is mapped by the authalic method N times more
 // (each a child of its own, its rows after the others; N + 1 times with --method cald, which

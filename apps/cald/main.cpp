@@ -24,7 +24,8 @@ int main(int argc, char** argv) {
     int threads = 0;
     app.add_option("--threads", threads,
                    "OpenMP threads for the maps and fits (0: one per core, OpenMP's default); "
-                   "1 for each of several runs at once. The output is the same for any count")
+                   "1: all on one core, for each of several runs at once. The output is the "
+                   "same for any count")
         ->check(CLI::Range(0, 4096));
     app.fallthrough();
     Action action;

@@ -402,6 +402,28 @@ TEST(AuthalicMapTest, SameInputGivesTheSameMapBitForBit) {
     EXPECT_EQ(a.points, b.points);
 }
 
+TEST(AuthalicMapTest, WithoutWorkAheadTheMetricIsFactoredInTurnAndTheMapIsTheSame) {
+    // 642 vertices: the progressive start optimises one level (200 vertices) on the way.
+    const GenusZeroMesh mesh(banana(3));
+    AuthalicOptions in_turn;
+    in_turn.work_ahead = false;
+    const AuthalicResult ahead = test::with_threads(2, [&] { return authalic_map(mesh); });
+    const AuthalicResult serial =
+        test::with_threads(2, [&] { return authalic_map(mesh, in_turn); });
+    // One OpenMP thread turns the work ahead off too (`cald --threads 1`: one core).
+    const AuthalicResult one = test::with_threads(1, [&] { return authalic_map(mesh); });
+    EXPECT_EQ(ahead.start_levels, 1);
+    for (const AuthalicResult* r : {&serial, &one}) {
+        EXPECT_EQ(r->points, ahead.points);
+        EXPECT_EQ(r->start_levels, ahead.start_levels);
+        EXPECT_EQ(r->start_level_iterations, ahead.start_level_iterations);
+        // In turn, the metric is factored when the descent asks for it, so the descent's wait
+        // for it holds the whole factorisation.
+        EXPECT_GE(r->seconds_factor_wait, r->seconds_factor);
+        EXPECT_GT(r->seconds_factor, 0.0);
+    }
+}
+
 TEST(AuthalicMapTest, StepsThatWouldFoldAreRefusedAndTheMapStaysCertified) {
     // A huge trust cap makes the first trial steps of every iteration fold triangles; the
     // guard halves them until the energy is finite, so the result is still one-to-one.

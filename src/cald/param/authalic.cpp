@@ -12,6 +12,8 @@
 #include <memory>
 #include <numbers>
 #include <string>
+
+#include <omp.h>
 #if defined(__GLIBC__)
 #include <malloc.h>  // malloc_trim
 #endif
@@ -199,25 +201,29 @@ AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& op
     // The metric is factored on a second thread while the start is built: the collapse
     // hierarchy and the vertex splits are serial. (The start factors its levels' metrics on a
     // thread of its own, and its level descents run their energy loops on two threads, so for
-    // a while there are four.)
+    // a while there are four.) With one OpenMP thread, or work_ahead false, it is factored in
+    // get(), after the start, on this thread (authalic.h).
     // (async | deferred: where no thread can be made, the factorisation runs in get().)
+    const bool ahead = options.work_ahead && omp_get_max_threads() > 1;
     const AuthalicEnergy energy(object, options.shape_weight);
-    auto metric = std::async(std::launch::async | std::launch::deferred, [&] {
-        param_detail::FactoredMetric m = param_detail::factor_sobolev_metric(
-            object, energy.object_areas(), options.preconditioner_shift, "authalic_map");
+    auto metric =
+        std::async(ahead ? std::launch::async | std::launch::deferred : std::launch::deferred, [&] {
+            param_detail::FactoredMetric m = param_detail::factor_sobolev_metric(
+                object, energy.object_areas(), options.preconditioner_shift, "authalic_map");
 #if defined(__GLIBC__)
-        // The factorisation's temporaries (the ordering's graphs, the assembly) were freed in
-        // this thread's malloc arena, which the descent's thread does not draw on. malloc_trim
-        // hands the free pages of every arena back to the system, so they are not counted
-        // twice (1M vertices: peak RSS 2188 -> 1942 MiB).
-        malloc_trim(0);
+            // The factorisation's temporaries (the ordering's graphs, the assembly) were freed in
+            // this thread's malloc arena, which the descent's thread does not draw on. malloc_trim
+            // hands the free pages of every arena back to the system, so they are not counted
+            // twice (1M vertices: peak RSS 2188 -> 1942 MiB).
+            malloc_trim(0);
 #endif
-        return m;
-    });
+            return m;
+        });
     Vertices x;
     if (options.start_method == AuthalicStart::progressive) {
         ProgressiveMapOptions o = options.progressive;
         o.shape_weight = options.shape_weight;
+        o.prepare_levels_ahead = o.prepare_levels_ahead && ahead;
         ProgressiveMap start = progressive_sphere_map(mesh, o);
         result.start_projection = "progressive";
         result.start_levels = start.levels;

@@ -135,6 +135,13 @@ struct AuthalicOptions {
     TutteMapOptions start;
     /// Options of the progressive start (its shape_weight is this shape_weight).
     ProgressiveMapOptions progressive;
+    /// authalic_map factors the full mesh's metric on a second thread while the start is
+    /// built (and the progressive start prepares its levels on one, prepare_levels_ahead), but
+    /// only where OpenMP may run more than one thread (omp_get_max_threads() > 1): with one
+    /// (`cald --threads 1`, OMP_NUM_THREADS=1, a cohort's many jobs on as many cores), or with
+    /// this false, it all runs on the calling thread, in turn, and the map uses one core. The
+    /// map is the same, bit for bit.
+    bool work_ahead = true;
     std::function<void(const AuthalicProgress&)> progress;
 };
 

@@ -151,12 +151,12 @@ class Refiner {
         const std::vector<Eigen::Index> levels = level_sizes();
         std::size_t next = 0;
         std::future<PreparedLevel> prepared;
+        const bool ahead = options_.prepare_levels_ahead && omp_get_max_threads() > 1;
         const auto prepare = [&] {
             if (next < levels.size()) {
-                prepared = std::async(options_.prepare_levels_ahead
-                                          ? std::launch::async | std::launch::deferred
-                                          : std::launch::deferred,
-                                      [this, n = levels[next]] { return factory_.make(n); });
+                prepared = std::async(
+                    ahead ? std::launch::async | std::launch::deferred : std::launch::deferred,
+                    [this, n = levels[next]] { return factory_.make(n); });
             }
         };
         prepare();
