@@ -12,8 +12,6 @@
 #include <memory>
 #include <numbers>
 #include <string>
-
-#include <omp.h>
 #if defined(__GLIBC__)
 #include <malloc.h>  // malloc_trim
 #endif
@@ -26,6 +24,7 @@
 #include "cald/param/progressive_map.h"
 #include "cald/param/sobolev_metric.h"
 #include "cald/param/sparse_cholesky.h"
+#include "cald/param/threads.h"
 
 namespace cald {
 namespace {
@@ -201,10 +200,10 @@ AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& op
     // The metric is factored on a second thread while the start is built: the collapse
     // hierarchy and the vertex splits are serial. (The start factors its levels' metrics on a
     // thread of its own, and its level descents run their energy loops on two threads, so for
-    // a while there are four.) With one OpenMP thread, or work_ahead false, it is factored in
-    // get(), after the start, on this thread (authalic.h).
-    // (async | deferred: where no thread can be made, the factorisation runs in get().)
-    const bool ahead = options.work_ahead && omp_get_max_threads() > 1;
+    // a while there are four.) With no thread to spare (threads.h), or work_ahead false, it is
+    // factored in get(), after the start, on this thread (authalic.h). (async | deferred: where no
+    // thread can be made, the factorisation runs in get().)
+    const bool ahead = options.work_ahead && param_detail::threads_to_spare();
     const AuthalicEnergy energy(object, options.shape_weight);
     auto metric =
         std::async(ahead ? std::launch::async | std::launch::deferred : std::launch::deferred, [&] {

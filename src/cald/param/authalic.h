@@ -137,10 +137,11 @@ struct AuthalicOptions {
     ProgressiveMapOptions progressive;
     /// authalic_map factors the full mesh's metric on a second thread while the start is
     /// built (and the progressive start prepares its levels on one, prepare_levels_ahead), but
-    /// only where OpenMP may run more than one thread (omp_get_max_threads() > 1): with one
-    /// (`cald --threads 1`, OMP_NUM_THREADS=1, a cohort's many jobs on as many cores), or with
-    /// this false, it all runs on the calling thread, in turn, and the map uses one core. The
-    /// map is the same, bit for bit.
+    /// only where an OpenMP parallel region would run on more than one thread: with one thread
+    /// set (`cald --threads 1`, OMP_NUM_THREADS=1: a cohort's many jobs on as many cores),
+    /// inside a parallel region whose nested regions are inactive (OpenMP's default: a caller's
+    /// parallel loop over many meshes), or with this false, it all runs on the calling thread,
+    /// in turn, and the map uses one core. The map is the same, bit for bit.
     bool work_ahead = true;
     std::function<void(const AuthalicProgress&)> progress;
 };

@@ -31,6 +31,7 @@
 #include "cald/param/authalic_energy.h"
 #include "cald/param/authalic_prepared.h"
 #include "cald/param/sobolev_metric.h"
+#include "cald/param/threads.h"
 #include "cald/param/tutte_map.h"
 #include "cald/param/vertex_fan.h"
 
@@ -151,7 +152,7 @@ class Refiner {
         const std::vector<Eigen::Index> levels = level_sizes();
         std::size_t next = 0;
         std::future<PreparedLevel> prepared;
-        const bool ahead = options_.prepare_levels_ahead && omp_get_max_threads() > 1;
+        const bool ahead = options_.prepare_levels_ahead && param_detail::threads_to_spare();
         const auto prepare = [&] {
             if (next < levels.size()) {
                 prepared = std::async(

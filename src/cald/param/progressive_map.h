@@ -63,9 +63,9 @@ struct ProgressiveMapOptions {
     int relax_sweeps = 2;
     /// Each level's mesh, energy and factored metric, which depend on the collapses and the
     /// object alone, are made on a second thread while the splits and the descent before it
-    /// run, where OpenMP may run more than one thread (omp_get_max_threads() > 1). false, or
-    /// one OpenMP thread: on the calling thread, when the level comes (the map is the same,
-    /// bit for bit).
+    /// run, where an OpenMP parallel region would run on more than one thread (as
+    /// AuthalicOptions::work_ahead). false, or no thread to spare: on the calling thread, when
+    /// the level comes (the map is the same, bit for bit).
     bool prepare_levels_ahead = true;
     /// Consecutive splits whose rings hold none of each other's vertices are placed at once on
     /// OpenMP's threads, and written in order; the first that needs a rescue or a move of its
