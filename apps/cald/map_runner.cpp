@@ -154,6 +154,9 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
                         {"factor", a.seconds_factor},     {"factor_wait", a.seconds_factor_wait},
                         {"optimise", a.seconds_optimise}, {"gauss_newton", a.seconds_gauss_newton},
                         {"total", seconds_total}};
+        // Whether the metric was factored on a second thread beside the start (not with
+        // --threads 1: AuthalicOptions::work_ahead).
+        j["worked_ahead"] = a.worked_ahead;
         j["iterations"] = a.iterations;
         j["converged"] = a.converged;
         j["stop_reason"] = a.stop_reason;
@@ -167,6 +170,7 @@ nlohmann::ordered_json map_report(const MapRequest& request, const MapRun& run,
                                 {"seconds",
                                  {{"hierarchy", a.start_seconds_hierarchy},
                                   {"splits", a.start_seconds_splits},
+                                  {"level_preparation", a.start_seconds_level_preparation},
                                   {"levels", a.start_seconds_levels}}}};
         } else {
             j["initial_map"] = {{"chosen_name", "tutte_" + a.start_projection},

@@ -184,9 +184,16 @@ TEST(CliTest, ThreadsOptionSetsTheThreadCountAndKeepsTheMap) {
     const Outcome two = cald("map -q " + mesh + " -o " + quote((dir / "2.off").string()) +
                              " --report " + quote((dir / "2.json").string()) + " --threads 2");
     ASSERT_EQ(two.code, 0) << two.err;
-    EXPECT_EQ(nlohmann::json::parse(slurp(dir / "1.json")).at("threads"), 1);
-    EXPECT_EQ(nlohmann::json::parse(slurp(dir / "2.json")).at("threads"), 2);
+    const auto j1 = nlohmann::json::parse(slurp(dir / "1.json"));
+    const auto j2 = nlohmann::json::parse(slurp(dir / "2.json"));
+    EXPECT_EQ(j1.at("threads"), 1);
+    EXPECT_EQ(j2.at("threads"), 2);
     EXPECT_EQ(slurp(dir / "1.off"), slurp(dir / "2.off"));
+    // On one thread the metric is factored after the start, and the start's levels are made
+    // when they come (all of their making is waiting); on two, beside.
+    EXPECT_FALSE(j1.at("worked_ahead").get<bool>());
+    EXPECT_TRUE(j2.at("worked_ahead").get<bool>());
+    EXPECT_GT(j1.at("initial_map").at("seconds").at("level_preparation").get<double>(), 0.0);
     const Outcome bad =
         cald("--threads -1 map -q " + mesh + " -o " + quote((dir / "x.off").string()));
     EXPECT_EQ(bad.code, 1);
@@ -307,9 +314,11 @@ TEST(CliTest, MapWithTheProgressiveStartSaysSoInTheReport) {
     EXPECT_GT(j.at("initial_map").at("levels").get<int>(), 0);
     // Most of its 638 splits go in batches, placed on the threads together.
     EXPECT_GT(j.at("initial_map").at("batched_splits").get<int>(), 319);
-    // Its three stages take time, and no more than the start as a whole.
+    // Its three stages take time, and with the waits for its levels no more than the start
+    // as a whole.
     const auto& stage = j.at("initial_map").at("seconds");
-    double stages = 0.0;
+    double stages = stage.at("level_preparation").get<double>();
+    EXPECT_GE(stages, 0.0);
     for (const char* name : {"hierarchy", "splits", "levels"}) {
         EXPECT_GT(stage.at(name).get<double>(), 0.0) << name;
         stages += stage.at(name).get<double>();

@@ -413,15 +413,21 @@ TEST(AuthalicMapTest, WithoutWorkAheadTheMetricIsFactoredInTurnAndTheMapIsTheSam
     // One OpenMP thread turns the work ahead off too (`cald --threads 1`: one core), and so
     // does a caller's parallel loop over maps, whose nested regions OpenMP leaves inactive.
     const AuthalicResult one = test::with_threads(1, [&] { return authalic_map(mesh); });
+    // (Nested regions inactive whatever the environment says: OMP_MAX_ACTIVE_LEVELS.)
     std::vector<AuthalicResult> looped(2);
+    const int levels = omp_get_max_active_levels();
+    omp_set_max_active_levels(1);
     test::with_threads(2, [&] {
 #pragma omp parallel for num_threads(2) schedule(static, 1)
         for (int i = 0; i < 2; ++i) looped[static_cast<std::size_t>(i)] = authalic_map(mesh);
         return 0;
     });
+    omp_set_max_active_levels(levels);
     EXPECT_EQ(ahead.start_levels, 1);
+    EXPECT_TRUE(ahead.worked_ahead);
     for (const AuthalicResult* r :
          std::initializer_list<const AuthalicResult*>{&serial, &one, &looped[0], &looped[1]}) {
+        EXPECT_FALSE(r->worked_ahead);
         EXPECT_EQ(r->points, ahead.points);
         EXPECT_EQ(r->start_levels, ahead.start_levels);
         EXPECT_EQ(r->start_level_iterations, ahead.start_level_iterations);

@@ -17,6 +17,7 @@
 #include "cald/param/progressive_map.h"
 #include "cald/param/sobolev_metric.h"
 #include "support/hedgehog.h"
+#include "support/threads.h"
 
 namespace cald {
 namespace {
@@ -76,12 +77,23 @@ TEST(ProgressiveMapTest, LevelsPreparedAheadGiveTheSameMapAsLevelsMadeInTurn) {
     const GenusZeroMesh mesh(ellipsoid({2.0, 1.0, 0.5}, 4));
     ProgressiveMapOptions ahead, in_turn;
     in_turn.prepare_levels_ahead = false;
-    const ProgressiveMap a = progressive_sphere_map(mesh, ahead);
-    const ProgressiveMap b = progressive_sphere_map(mesh, in_turn);
+    const ProgressiveMap a =
+        test::with_threads(2, [&] { return progressive_sphere_map(mesh, ahead); });
+    const ProgressiveMap b =
+        test::with_threads(2, [&] { return progressive_sphere_map(mesh, in_turn); });
+    // One OpenMP thread makes them in turn too (AuthalicOptions::work_ahead).
+    const ProgressiveMap c =
+        test::with_threads(1, [&] { return progressive_sphere_map(mesh, ahead); });
     EXPECT_EQ(a.levels, 3);
-    EXPECT_EQ(a.levels, b.levels);
-    EXPECT_EQ(a.level_iterations, b.level_iterations);
-    EXPECT_EQ(a.points, b.points);
+    EXPECT_TRUE(a.levels_prepared_ahead);
+    for (const ProgressiveMap* m : {&b, &c}) {
+        EXPECT_FALSE(m->levels_prepared_ahead);
+        EXPECT_EQ(a.levels, m->levels);
+        EXPECT_EQ(a.level_iterations, m->level_iterations);
+        EXPECT_EQ(a.points, m->points);
+        // Made in turn, the levels' making is all waiting, and it takes time.
+        EXPECT_GT(m->seconds_level_preparation, 0.0);
+    }
 }
 
 /// Vertices go in at their ring's centroid (the kernel's centre only where the centroid folds

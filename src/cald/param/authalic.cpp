@@ -12,6 +12,7 @@
 #include <memory>
 #include <numbers>
 #include <string>
+#include <thread>
 #if defined(__GLIBC__)
 #include <malloc.h>  // malloc_trim
 #endif
@@ -205,16 +206,18 @@ AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& op
     // thread can be made, the factorisation runs in get().)
     const bool ahead = options.work_ahead && param_detail::threads_to_spare();
     const AuthalicEnergy energy(object, options.shape_weight);
+    const std::thread::id caller = std::this_thread::get_id();
     auto metric =
         std::async(ahead ? std::launch::async | std::launch::deferred : std::launch::deferred, [&] {
             param_detail::FactoredMetric m = param_detail::factor_sobolev_metric(
                 object, energy.object_areas(), options.preconditioner_shift, "authalic_map");
 #if defined(__GLIBC__)
-            // The factorisation's temporaries (the ordering's graphs, the assembly) were freed in
-            // this thread's malloc arena, which the descent's thread does not draw on. malloc_trim
-            // hands the free pages of every arena back to the system, so they are not counted
-            // twice (1M vertices: peak RSS 2188 -> 1942 MiB).
-            malloc_trim(0);
+            // On a thread of its own, the factorisation's temporaries (the ordering's graphs, the
+            // assembly) were freed in that thread's malloc arena, which the descent's thread does
+            // not draw on. malloc_trim hands the free pages of every arena back to the system, so
+            // they are not counted twice (1M vertices: peak RSS 2188 -> 1942 MiB). In turn, they
+            // are the descent's thread's to reuse.
+            if (std::this_thread::get_id() != caller) malloc_trim(0);
 #endif
             return m;
         });
@@ -231,8 +234,10 @@ AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& op
         result.start_relaxed_splits = start.relaxed_splits;
         result.start_batched_splits = start.batched_splits;
         result.start_seconds_hierarchy = start.seconds_hierarchy;
-        result.start_seconds_splits = start.seconds_refine - start.seconds_levels;
+        result.start_seconds_splits =
+            start.seconds_refine - start.seconds_levels - start.seconds_level_preparation;
         result.start_seconds_levels = start.seconds_levels;
+        result.start_seconds_level_preparation = start.seconds_level_preparation;
         x = std::move(start.points);
     } else {
         TutteMap start = tutte_sphere_map(mesh, options.start);
@@ -244,6 +249,8 @@ AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& op
     }
     result.initial_metrics = distortion_metrics(object, x);
     result.seconds_start = seconds_since(t0);
+    // (A future whose thread could not be made runs deferred, as in turn.)
+    result.worked_ahead = metric.wait_for(std::chrono::seconds(0)) != std::future_status::deferred;
     const auto t1 = Clock::now();
     const param_detail::FactoredMetric factored = metric.get();
     result.seconds_factor = factored.seconds;

@@ -9,7 +9,8 @@
 //    1980), preconditioned by the object's positive cotangent Laplacian plus its mass matrix, a
 //    Sobolev metric (Neuberger 1997; Kovalsky, Galun & Lipman 2016 use the same proxy). The
 //    Laplacian is factored once by CHOLMOD (sparse_cholesky.h; on a second thread while the
-//    start is built, since it depends on the object alone) and each iteration costs one solve
+//    start is built, since it depends on the object alone, where there is a thread to spare:
+//    work_ahead) and each iteration costs one solve
 //    with three right-hand sides (P^-1 of the new gradient; the two-loop's P^-1 q and the scale of
 //    the initial inverse Hessian follow from the P^-1 y kept with each pair). A descent that has
 //    not ended after 80 iterations changes to the Gauss-Newton metric of gauss_newton_metric.h
@@ -137,11 +138,13 @@ struct AuthalicOptions {
     ProgressiveMapOptions progressive;
     /// authalic_map factors the full mesh's metric on a second thread while the start is
     /// built (and the progressive start prepares its levels on one, prepare_levels_ahead), but
-    /// only where an OpenMP parallel region would run on more than one thread: with one thread
+    /// only where OpenMP's thread count is above one at the call (threads.h): with one thread
     /// set (`cald --threads 1`, OMP_NUM_THREADS=1: a cohort's many jobs on as many cores),
     /// inside a parallel region whose nested regions are inactive (OpenMP's default: a caller's
     /// parallel loop over many meshes), or with this false, it all runs on the calling thread,
-    /// in turn, and the map uses one core. The map is the same, bit for bit.
+    /// in turn, and the map uses one core (result: worked_ahead). A caller that runs maps on
+    /// threads of its own (std::thread, a task pool) sets this false. The map is the same, bit
+    /// for bit.
     bool work_ahead = true;
     std::function<void(const AuthalicProgress&)> progress;
 };
@@ -166,8 +169,11 @@ struct AuthalicResult {
     int start_relaxed_splits = 0;    ///< splits whose ring the start moved too
     int start_batched_splits = 0;    ///< splits the start placed together with others
     /// The progressive start's seconds: its collapse hierarchy, its vertex splits (with the
-    /// moves of rings and the rescues) and its level descents; together about seconds_start.
+    /// moves of rings and the rescues), its waits for the levels' meshes, energies and metrics
+    /// (all of their making where the start does not work ahead) and its level descents;
+    /// together about seconds_start.
     double start_seconds_hierarchy = 0.0, start_seconds_splits = 0.0, start_seconds_levels = 0.0;
+    double start_seconds_level_preparation = 0.0;
     DistortionMetrics initial_metrics;  ///< of the start
     DistortionMetrics final_metrics;
     MapCertificate certificate;  ///< of the result (always bijective)
@@ -204,10 +210,16 @@ struct AuthalicResult {
     /// assemblies and factorisations).
     double seconds_gauss_newton = 0.0;
     double seconds_start = 0.0, seconds_optimise = 0.0;
-    /// The factorisation of the descent's metric. authalic_map makes it on a second thread while
-    /// the start is built, so its seconds overlap seconds_start; seconds_factor_wait is the part
-    /// after the start (start, factor_wait and optimise add up to nearly the whole).
+    /// The factorisation of the descent's metric. Where authalic_map works ahead (worked_ahead)
+    /// it makes it on a second thread while the start is built, so its seconds overlap
+    /// seconds_start, and seconds_factor_wait is the part after the start; otherwise it makes it
+    /// after the start, and seconds_factor_wait holds all of it (start, factor_wait and optimise
+    /// add up to nearly the whole either way).
     double seconds_factor = 0.0, seconds_factor_wait = 0.0;
+    /// Whether authalic_map factored the metric on a second thread beside the start
+    /// (work_ahead, where there was a thread to spare; the progressive start's levels follow the
+    /// same rule, ProgressiveMap::levels_prepared_ahead). False for authalic_descent.
+    bool worked_ahead = false;
 };
 
 /// \throw InvalidArgumentError if an option is out of range

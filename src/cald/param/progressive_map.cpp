@@ -153,6 +153,7 @@ class Refiner {
         std::size_t next = 0;
         std::future<PreparedLevel> prepared;
         const bool ahead = options_.prepare_levels_ahead && param_detail::threads_to_spare();
+        out.levels_prepared_ahead = ahead && !levels.empty();
         const auto prepare = [&] {
             if (next < levels.size()) {
                 prepared = std::async(
@@ -181,7 +182,9 @@ class Refiner {
                 settle(c, place(c, level_area_after(c, level_area_), fan_, fan_ids_), out);
             }
             if (next < levels.size() && splitter_.alive_vertices() == levels[next]) {
+                const auto t_wait = Clock::now();
                 PreparedLevel level = prepared.get();
+                out.seconds_level_preparation += seconds_since(t_wait);
                 ++next;
                 prepare();
                 out.level_iterations += optimise_level(out, &level);

@@ -89,6 +89,10 @@ struct ProgressiveMap {
     int batched_splits = 0;    ///< splits placed together with others (parallel_splits)
     double seconds_hierarchy = 0.0, seconds_refine = 0.0;
     double seconds_levels = 0.0;  ///< the part of seconds_refine spent optimising levels
+    /// The part of seconds_refine spent waiting for a level's mesh, energy and metric: all of
+    /// their making where they are made in turn (prepare_levels_ahead).
+    double seconds_level_preparation = 0.0;
+    bool levels_prepared_ahead = false;  ///< on a second thread (prepare_levels_ahead)
 };
 
 /// \throw InvalidArgumentError if an option is out of range
