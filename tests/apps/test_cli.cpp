@@ -193,7 +193,15 @@ TEST(CliTest, ThreadsOptionSetsTheThreadCountAndKeepsTheMap) {
     // when they come (all of their making is waiting); on two, beside.
     EXPECT_FALSE(j1.at("worked_ahead").get<bool>());
     EXPECT_TRUE(j2.at("worked_ahead").get<bool>());
-    EXPECT_GT(j1.at("initial_map").at("seconds").at("level_preparation").get<double>(), 0.0);
+    const auto& stage = j1.at("initial_map").at("seconds");
+    EXPECT_GT(stage.at("level_preparation").get<double>(), 0.0);
+    // The waits are not counted in the splits too: the stages add up to no more than the start.
+    double stages = 0.0;
+    for (const char* name : {"hierarchy", "splits", "level_preparation", "levels"}) {
+        EXPECT_GE(stage.at(name).get<double>(), 0.0) << name;
+        stages += stage.at(name).get<double>();
+    }
+    EXPECT_LE(stages, j1.at("seconds").at("initial").get<double>());
     const Outcome bad =
         cald("--threads -1 map -q " + mesh + " -o " + quote((dir / "x.off").string()));
     EXPECT_EQ(bad.code, 1);

@@ -169,9 +169,9 @@ struct AuthalicResult {
     int start_relaxed_splits = 0;    ///< splits whose ring the start moved too
     int start_batched_splits = 0;    ///< splits the start placed together with others
     /// The progressive start's seconds: its collapse hierarchy, its vertex splits (with the
-    /// moves of rings and the rescues), its waits for the levels' meshes, energies and metrics
-    /// (all of their making where the start does not work ahead) and its level descents;
-    /// together about seconds_start.
+    /// moves of rings, the rescues' among them), its waits for the levels' meshes, energies and
+    /// metrics (all of their making where the start does not work ahead) and its level descents
+    /// (a rescue's descent of its level among them); together about seconds_start.
     double start_seconds_hierarchy = 0.0, start_seconds_splits = 0.0, start_seconds_levels = 0.0;
     double start_seconds_level_preparation = 0.0;
     DistortionMetrics initial_metrics;  ///< of the start

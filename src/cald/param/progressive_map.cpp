@@ -15,6 +15,7 @@
 #include <numbers>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <omp.h>
@@ -101,7 +102,10 @@ class LevelFactory {
         while (splitter_.alive_vertices() < vertices) (void)splitter_.split();
         PreparedLevel level = prepare(splitter_);
 #if defined(__GLIBC__)
-        malloc_trim(0);  // the factorisation's temporaries, freed in this thread's arena
+        // On a thread of its own, the factorisation's temporaries were freed in that thread's
+        // arena, which the splits' thread does not draw on (authalic.cpp); made in turn, they
+        // are the splits' thread's to reuse.
+        if (std::this_thread::get_id() != owner_) malloc_trim(0);
 #endif
         return level;
     }
@@ -122,6 +126,7 @@ class LevelFactory {
     const TriMesh& mesh_;
     VertexSplitter splitter_;
     double shape_weight_;
+    std::thread::id owner_ = std::this_thread::get_id();  ///< the Refiner's thread
 };
 
 class Refiner {
@@ -153,7 +158,6 @@ class Refiner {
         std::size_t next = 0;
         std::future<PreparedLevel> prepared;
         const bool ahead = options_.prepare_levels_ahead && param_detail::threads_to_spare();
-        out.levels_prepared_ahead = ahead && !levels.empty();
         const auto prepare = [&] {
             if (next < levels.size()) {
                 prepared = std::async(
@@ -183,6 +187,12 @@ class Refiner {
             }
             if (next < levels.size() && splitter_.alive_vertices() == levels[next]) {
                 const auto t_wait = Clock::now();
+                // What happened, not what was asked: a future whose thread could not be made
+                // runs deferred, in get().
+                if (next == 0) {
+                    out.levels_prepared_ahead =
+                        prepared.wait_for(std::chrono::seconds(0)) != std::future_status::deferred;
+                }
                 PreparedLevel level = prepared.get();
                 out.seconds_level_preparation += seconds_since(t_wait);
                 ++next;

@@ -63,7 +63,7 @@ struct ProgressiveMapOptions {
     int relax_sweeps = 2;
     /// Each level's mesh, energy and factored metric, which depend on the collapses and the
     /// object alone, are made on a second thread while the splits and the descent before it
-    /// run, where an OpenMP parallel region would run on more than one thread (as
+    /// run, where OpenMP's thread count is above one at the call (threads.h, as
     /// AuthalicOptions::work_ahead). false, or no thread to spare: on the calling thread, when
     /// the level comes (the map is the same, bit for bit).
     bool prepare_levels_ahead = true;
