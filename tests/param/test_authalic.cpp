@@ -438,6 +438,23 @@ TEST(AuthalicMapTest, WithoutWorkAheadTheMetricIsFactoredInTurnAndTheMapIsTheSam
     }
 }
 
+TEST(AuthalicMapTest, ADescentFarFromAuthalicIsNotEndedByAStaleGaussNewtonMetric) {
+    // The hedgehog's spikes stay squeezed. With the metric never refreshed on schedule, its
+    // steps under the metric of iteration 21 shrink as the map moves away, and the energy's fall
+    // over the window dropped below the tolerance at iteration 119 (Ca 1.166, one update). The
+    // end is judged on a fresh metric instead, so the descent goes on.
+    const GenusZeroMesh mesh(test::hedgehog());
+    AuthalicOptions o;
+    o.area_target = 0.0;
+    o.gauss_newton_refresh = std::numeric_limits<int>::max();
+    const AuthalicResult r = authalic_map(mesh, o);
+    EXPECT_TRUE(r.converged) << r.stop_reason;
+    EXPECT_GT(r.gauss_newton_updates, 1);
+    EXPECT_GT(r.iterations, 119);
+    EXPECT_LT(r.final_metrics.area_distortion, 1.166);
+    EXPECT_TRUE(r.certificate.bijective());
+}
+
 TEST(AuthalicMapTest, StepsThatWouldFoldAreRefusedAndTheMapStaysCertified) {
     // A huge trust cap makes the first trial steps of every iteration fold triangles; the
     // guard halves them until the energy is finite, so the result is still one-to-one.

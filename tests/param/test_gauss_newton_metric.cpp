@@ -266,16 +266,19 @@ TEST(GaussNewtonMetricRealDataTest, TheKnightsLongDescentIsShort) {
     CALD_REQUIRE_SHARED_DATA();
     // Under the Sobolev metric alone the decimated knight takes 2141 iterations to Ca 1.071
     // (session 11's bench_map, Sobolev-only column); with the Gauss-Newton metric from iteration
-    // 21 (the early change), 178 to 1.090 (session 13).
+    // 21 (the early change), 178 to 1.090 (session 13), where its stale metric's short steps
+    // ended it; judged on a fresh metric (authalic.cpp), 487 to 1.029, the area target met in
+    // two rounds (session 18).
     const GenusZeroMesh mesh(
         read_mesh(*test::shared_data() / "meshes" / "knight_decimated_502v.off").mesh);
     const AuthalicResult r = authalic_map(mesh);
     EXPECT_TRUE(r.converged) << r.stop_reason;
-    EXPECT_LT(r.iterations, 500);
+    EXPECT_LT(r.iterations, 1000);
     EXPECT_GT(r.gauss_newton_updates, 0);
     EXPECT_TRUE(r.certificate.bijective());
     EXPECT_EQ(r.final_metrics.flipped_triangles, 0u);
-    EXPECT_LT(r.final_metrics.area_distortion, 1.10);
+    EXPECT_LE(r.final_metrics.area_distortion, 1.03);
+    EXPECT_LE(r.final_metrics.area_distortion_object_weighted, 1.03);
 }
 
 }  // namespace

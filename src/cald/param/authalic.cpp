@@ -312,7 +312,7 @@ bool descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
     // Iteration of the next update (long: gauss_newton_after and the refresh may be INT_MAX),
     // and of the first, from which the stop test's window holds only Gauss-Newton iterations.
     long long next_update = static_cast<long long>(options.gauss_newton_after) + 1;
-    long long first_update = 0;
+    long long first_update = 0, last_update = 0;
     int updates = 0;  // this descent's factorisations of the metric
     const bool carries = carried != nullptr && *carried;
     if (carries) {
@@ -380,6 +380,7 @@ bool descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
                     first_update = it;
                 }
                 gauss_newton->update(x);
+                last_update = it;
                 ++updates;
                 next_update =
                     it + static_cast<long long>(std::max(options.gauss_newton_refresh,
@@ -489,8 +490,23 @@ bool descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
             const bool stall = fall <= 1e-6 * std::abs(e);
             const bool window_gauss_newton =
                 gauss_newton && it - first_update >= static_cast<long long>(w);
-            if (stall || (fall <= options.tolerance * std::abs(e) &&
-                          (window_gauss_newton || energy.area_value(x) <= nearly_authalic))) {
+            const bool slow = fall <= options.tolerance * std::abs(e);
+            // A Gauss-Newton metric older than the window is no proof of the end where the area
+            // is still far from preserved: the map has moved away from it, and its short steps
+            // (halved by the line search to 1/16-1/1000) fall slowly. The metric is updated at
+            // the next iteration and the end judged on it, a window later. (Camel from a start
+            // whose placements stopped early ended so at Ca 1.158 after 88 iterations, its
+            // metric from iteration 21, and its area target's rounds were then undone; with the
+            // update, 1.027. The knight, which ended so at 1.090, meets the area target:
+            // 1.029.)
+            if (slow && !stall && window_gauss_newton &&
+                it - last_update > static_cast<long long>(w) &&
+                energy.area_value(x) > nearly_authalic) {
+                next_update = it + 1;
+                continue;
+            }
+            if (stall ||
+                (slow && (window_gauss_newton || energy.area_value(x) <= nearly_authalic))) {
                 result.converged = true;
                 result.stop_reason = stall ? "stall" : "tolerance";
                 break;

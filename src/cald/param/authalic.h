@@ -60,10 +60,11 @@ struct AuthalicOptions {
     int max_iterations = 5000;
     /// Stop when the energy has fallen by less than this fraction over `window` iterations and
     /// the area is nearly preserved (mean log^2 area ratio below 0.01; the second condition is
-    /// dropped once the whole window ran under the Gauss-Newton metric); a fall below 1e-6 of
-    /// the energy stops the descent in any case. (Measured in session 8, with the Sobolev metric
-    /// throughout: on the 50 shared meshes up to 15k vertices, 1e-3 instead took 39% more
-    /// iterations for a median 0.18% lower Cs and Ca lower by a median 0.001.)
+    /// dropped once the whole window ran under the Gauss-Newton metric, if that metric was
+    /// updated within the window: an older one is updated first, and the end judged on it);
+    /// a fall below 1e-6 of the energy stops the descent in any case. (Measured in session 8, with
+    /// the Sobolev metric throughout: on the 50 shared meshes up to 15k vertices, 1e-3 instead took
+    /// 39% more iterations for a median 0.18% lower Cs and Ca lower by a median 0.001.)
     double tolerance = 3e-3;
     int window = 10;
     int memory = 8;  ///< L-BFGS pairs kept
