@@ -442,7 +442,8 @@ TEST(AuthalicMapTest, ADescentFarFromAuthalicIsNotEndedByAStaleGaussNewtonMetric
     // The hedgehog's spikes stay squeezed. With the metric never refreshed on schedule, its
     // steps under the metric of iteration 21 shrink as the map moves away, and the energy's fall
     // over the window dropped below the tolerance at iteration 119 (Ca 1.166, one update). The
-    // end is judged on a fresh metric instead, so the descent goes on.
+    // end is judged on a fresh metric instead: updated there, and a whole window run on it
+    // before the descent may stop (219 iterations, five updates, Ca 1.146).
     const GenusZeroMesh mesh(test::hedgehog());
     AuthalicOptions o;
     o.area_target = 0.0;
@@ -450,7 +451,7 @@ TEST(AuthalicMapTest, ADescentFarFromAuthalicIsNotEndedByAStaleGaussNewtonMetric
     const AuthalicResult r = authalic_map(mesh, o);
     EXPECT_TRUE(r.converged) << r.stop_reason;
     EXPECT_GT(r.gauss_newton_updates, 1);
-    EXPECT_GT(r.iterations, 119);
+    EXPECT_GE(r.iterations, 119 + o.window);
     EXPECT_LT(r.final_metrics.area_distortion, 1.166);
     EXPECT_TRUE(r.certificate.bijective());
 }

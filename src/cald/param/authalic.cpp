@@ -312,7 +312,11 @@ bool descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
     // Iteration of the next update (long: gauss_newton_after and the refresh may be INT_MAX),
     // and of the first, from which the stop test's window holds only Gauss-Newton iterations.
     long long next_update = static_cast<long long>(options.gauss_newton_after) + 1;
-    long long first_update = 0, last_update = 0;
+    // And of the last update (-1: none in this descent; a carried metric counts as older than
+    // any window), and the iteration from which the stop test's window must run under the
+    // Gauss-Newton metric to drop its area clause: first_update, or later where the stop test
+    // asked for a fresh metric (below).
+    long long first_update = 0, last_update = -1, judged_from = 0;
     int updates = 0;  // this descent's factorisations of the metric
     const bool carries = carried != nullptr && *carried;
     if (carries) {
@@ -489,20 +493,22 @@ bool descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
             const double fall = before - e;
             const bool stall = fall <= 1e-6 * std::abs(e);
             const bool window_gauss_newton =
-                gauss_newton && it - first_update >= static_cast<long long>(w);
+                gauss_newton &&
+                it - std::max(first_update, judged_from) >= static_cast<long long>(w);
             const bool slow = fall <= options.tolerance * std::abs(e);
             // A Gauss-Newton metric older than the window is no proof of the end where the area
-            // is still far from preserved: the map has moved away from it, and its short steps
-            // (halved by the line search to 1/16-1/1000) fall slowly. The metric is updated at
-            // the next iteration and the end judged on it, a window later. (Camel from a start
-            // whose placements stopped early ended so at Ca 1.158 after 88 iterations, its
-            // metric from iteration 21, and its area target's rounds were then undone; with the
-            // update, 1.027. The knight, which ended so at 1.090, meets the area target:
-            // 1.029.)
-            if (slow && !stall && window_gauss_newton &&
+            // is still far from preserved: the map has moved away from it, and its steps, cut by
+            // the line search to 1/16-1/1000, fall slowly. It is updated at the next iteration,
+            // and the area clause comes back until a whole window has run on the new metric:
+            // the end is judged on it. (Camel, from a start whose placements stopped early,
+            // ended so at Ca 1.158 after 88 iterations on its metric of iteration 21, and its
+            // area target's rounds were then undone. The knight ended so at 1.090.) Where the
+            // update fails, the descent goes on under the Sobolev metric, with the area clause.
+            if (slow && !stall && window_gauss_newton && it < iterations &&
                 it - last_update > static_cast<long long>(w) &&
                 energy.area_value(x) > nearly_authalic) {
                 next_update = it + 1;
+                judged_from = it + 1;
                 continue;
             }
             if (stall ||

@@ -74,7 +74,8 @@ struct AuthalicOptions {
     double preconditioner_shift = 1.0;
     /// After this many iterations, the metric is the Gauss-Newton one of gauss_newton_metric.h,
     /// updated every gauss_newton_refresh iterations, or less often where one factorisation
-    /// costs more solves than that, with the L-BFGS pairs dropped at each update; this on meshes
+    /// costs more solves than that, and also where the stop test asks for a fresh one
+    /// (tolerance), with the L-BFGS pairs dropped at each update; this on meshes
     /// of at most gauss_newton_max_vertices vertices (0: the Sobolev metric throughout), and not
     /// while a Sobolev descent is near its end (authalic.cpp). Before it, and on larger meshes,
     /// the Sobolev metric. Descents that end within gauss_newton_after iterations (most meshes,
@@ -123,14 +124,14 @@ struct AuthalicOptions {
     /// the knight (1.086, 1.090) undone; 0.90x the time in all.
     /// A round starts on the Gauss-Newton metric of the descent before it, where that descent
     /// had one: its factor as it is (up to one refresh interval old for each descent since its
-    /// last update), refreshed on the schedule above, counted from the round's start, with the
-    /// round's weight. On the Sobolev metric, a round's energy fell so slowly that its stop
-    /// test ended it well short of the optimum of its weight (blub: Ca 1.030 where that optimum
-    /// has 1.020), and a second round was often needed. Carried (session 15, bench_map, the ten
-    /// meshes with rounds): 3,203 -> 2,646 iterations; their time over that of the same run's
-    /// map without the target 1.35x -> 1.15x; the subiculum, blub and the bull meet the target
-    /// in one round instead of two (0.65x, 0.74x, 0.84x that ratio); Ca lower on six of the
-    /// ten.
+    /// last update), refreshed on the schedule above, counted from the round's start (and where
+    /// the stop test asks), with the round's weight. On the Sobolev metric, a round's energy fell
+    /// so slowly that its stop test ended it well short of the optimum of its weight (blub:
+    /// Ca 1.030 where that optimum has 1.020), and a second round was often needed. Carried
+    /// (session 15, bench_map, the ten meshes with rounds): 3,203 -> 2,646 iterations; their time
+    /// over that of the same run's map without the target 1.35x -> 1.15x; the subiculum, blub and
+    /// the bull meet the target in one round instead of two (0.65x, 0.74x, 0.84x that ratio); Ca
+    /// lower on six of the ten.
     double area_target = 1.03;
     int area_target_rounds = 2;
     AuthalicStart start_method = AuthalicStart::progressive;
