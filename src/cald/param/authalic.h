@@ -60,8 +60,10 @@ struct AuthalicOptions {
     int max_iterations = 5000;
     /// Stop when the energy has fallen by less than this fraction over `window` iterations and
     /// the area is nearly preserved (mean log^2 area ratio below 0.01; the second condition is
-    /// dropped once the whole window ran under the Gauss-Newton metric, if that metric was
-    /// updated within the window: an older one is updated first, and the end judged on it);
+    /// dropped once the whole window ran under the Gauss-Newton metric; but where that metric
+    /// is older than the window (a carried one counts as older) and the area is not nearly
+    /// preserved, it is updated instead, and the second condition holds again until a whole
+    /// window has run on the new metric: the end is judged on it; not at the last iteration);
     /// a fall below 1e-6 of the energy stops the descent in any case. (Measured in session 8, with
     /// the Sobolev metric throughout: on the 50 shared meshes up to 15k vertices, 1e-3 instead took
     /// 39% more iterations for a median 0.18% lower Cs and Ca lower by a median 0.001.)
