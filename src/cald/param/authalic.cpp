@@ -202,25 +202,24 @@ AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& op
     // hierarchy and the vertex splits are serial. (The start factors its levels' metrics on a
     // thread of its own, and its level descents run their energy loops on two threads, so for
     // a while there are four.) With no thread to spare (threads.h), or work_ahead false, it is
-    // factored in get(), after the start, on this thread (authalic.h). (async | deferred: where no
-    // thread can be made, the factorisation runs in get().)
+    // factored in get(), after the start, on this thread (authalic.h; threads.h's
+    // ahead_or_in_turn).
     const bool ahead = options.work_ahead && param_detail::threads_to_spare();
     const AuthalicEnergy energy(object, options.shape_weight);
     const std::thread::id caller = std::this_thread::get_id();
-    auto metric =
-        std::async(ahead ? std::launch::async | std::launch::deferred : std::launch::deferred, [&] {
-            param_detail::FactoredMetric m = param_detail::factor_sobolev_metric(
-                object, energy.object_areas(), options.preconditioner_shift, "authalic_map");
+    auto metric = std::async(param_detail::ahead_or_in_turn(ahead), [&] {
+        param_detail::FactoredMetric m = param_detail::factor_sobolev_metric(
+            object, energy.object_areas(), options.preconditioner_shift, "authalic_map");
 #if defined(__GLIBC__)
-            // On a thread of its own, the factorisation's temporaries (the ordering's graphs, the
-            // assembly) were freed in that thread's malloc arena, which the descent's thread does
-            // not draw on. malloc_trim hands the free pages of every arena back to the system, so
-            // they are not counted twice (1M vertices: peak RSS 2188 -> 1942 MiB). In turn, they
-            // are the descent's thread's to reuse.
-            if (std::this_thread::get_id() != caller) malloc_trim(0);
+        // On a thread of its own, the factorisation's temporaries (the ordering's graphs, the
+        // assembly) were freed in that thread's malloc arena, which the descent's thread does
+        // not draw on. malloc_trim hands the free pages of every arena back to the system, so
+        // they are not counted twice (1M vertices: peak RSS 2188 -> 1942 MiB). In turn, they
+        // are the descent's thread's to reuse.
+        if (std::this_thread::get_id() != caller) malloc_trim(0);
 #endif
-            return m;
-        });
+        return m;
+    });
     Vertices x;
     if (options.start_method == AuthalicStart::progressive) {
         ProgressiveMapOptions o = options.progressive;
@@ -249,8 +248,7 @@ AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& op
     }
     result.initial_metrics = distortion_metrics(object, x);
     result.seconds_start = seconds_since(t0);
-    // (A future whose thread could not be made runs deferred, as in turn.)
-    result.worked_ahead = metric.wait_for(std::chrono::seconds(0)) != std::future_status::deferred;
+    result.worked_ahead = param_detail::runs_ahead(metric);
     const auto t1 = Clock::now();
     const param_detail::FactoredMetric factored = metric.get();
     result.seconds_factor = factored.seconds;

@@ -160,9 +160,8 @@ class Refiner {
         const bool ahead = options_.prepare_levels_ahead && param_detail::threads_to_spare();
         const auto prepare = [&] {
             if (next < levels.size()) {
-                prepared = std::async(
-                    ahead ? std::launch::async | std::launch::deferred : std::launch::deferred,
-                    [this, n = levels[next]] { return factory_.make(n); });
+                prepared = std::async(param_detail::ahead_or_in_turn(ahead),
+                                      [this, n = levels[next]] { return factory_.make(n); });
             }
         };
         prepare();
@@ -187,12 +186,7 @@ class Refiner {
             }
             if (next < levels.size() && splitter_.alive_vertices() == levels[next]) {
                 const auto t_wait = Clock::now();
-                // What happened, not what was asked: a future whose thread could not be made
-                // runs deferred, in get().
-                if (next == 0) {
-                    out.levels_prepared_ahead =
-                        prepared.wait_for(std::chrono::seconds(0)) != std::future_status::deferred;
-                }
+                if (next == 0) out.levels_prepared_ahead = param_detail::runs_ahead(prepared);
                 PreparedLevel level = prepared.get();
                 out.seconds_level_preparation += seconds_since(t_wait);
                 ++next;

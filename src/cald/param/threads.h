@@ -4,6 +4,9 @@
 
 #include <omp.h>
 
+#include <chrono>
+#include <future>
+
 namespace cald::param_detail {
 
 /// Whether OpenMP's thread count for a parallel region started here is above one: not with one
@@ -14,6 +17,19 @@ namespace cald::param_detail {
 /// pool, is not seen here, and sets AuthalicOptions::work_ahead false.)
 inline bool threads_to_spare() {
     return omp_get_max_threads() > 1 && omp_get_active_level() < omp_get_max_active_levels();
+}
+
+/// The std::async policy of work made ahead where `ahead` (async | deferred: where no thread
+/// can be made, it runs in get() too), else in get(), on the caller's thread.
+inline std::launch ahead_or_in_turn(bool ahead) {
+    return ahead ? std::launch::async | std::launch::deferred : std::launch::deferred;
+}
+
+/// Whether the work of `f`, not yet got, runs on a thread of its own: what happened, not what
+/// was asked (a deferred future runs in get()).
+template <class T>
+bool runs_ahead(const std::future<T>& f) {
+    return f.wait_for(std::chrono::seconds(0)) != std::future_status::deferred;
 }
 
 }  // namespace cald::param_detail
