@@ -454,6 +454,13 @@ TEST(AuthalicMapTest, ADescentFarFromAuthalicIsNotEndedByAStaleGaussNewtonMetric
     EXPECT_GE(r.iterations, 119 + o.window);
     EXPECT_LT(r.final_metrics.area_distortion, 1.166);
     EXPECT_TRUE(r.certificate.bijective());
+    // Where the budget cannot hold a window on the fresh metric, the descent ends where it did
+    // before the rule, converged, rather than spend the budget and end unconverged.
+    o.max_iterations = 119 + o.window - 1;
+    const AuthalicResult short_budget = authalic_map(mesh, o);
+    EXPECT_TRUE(short_budget.converged) << short_budget.stop_reason;
+    EXPECT_EQ(short_budget.iterations, 119);
+    EXPECT_EQ(short_budget.gauss_newton_updates, 1);
 }
 
 TEST(AuthalicMapTest, StepsThatWouldFoldAreRefusedAndTheMapStaysCertified) {

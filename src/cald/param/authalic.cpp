@@ -502,7 +502,10 @@ bool descend(const TriMesh& object, const AuthalicEnergy& energy, Vertices x,
             // ended so at Ca 1.158 after 88 iterations on its metric of iteration 21, and its
             // area target's rounds were then undone. The knight ended so at 1.090.) Where the
             // update fails, the descent goes on under the Sobolev metric, with the area clause.
-            if (slow && !stall && window_gauss_newton && it < iterations &&
+            // Not where the budget cannot hold the window after the update: the descent would
+            // then spend it and end unconverged, where it now ends as it did before the rule.
+            if (slow && !stall && window_gauss_newton &&
+                it + 1 + static_cast<long long>(w) <= iterations &&
                 it - last_update > static_cast<long long>(w) &&
                 energy.area_value(x) > nearly_authalic) {
                 next_update = it + 1;

@@ -63,7 +63,8 @@ struct AuthalicOptions {
     /// dropped once the whole window ran under the Gauss-Newton metric; but where that metric
     /// is older than the window (a carried one counts as older) and the area is not nearly
     /// preserved, it is updated instead, and the second condition holds again until a whole
-    /// window has run on the new metric: the end is judged on it; not at the last iteration);
+    /// window has run on the new metric: the end is judged on it; not where the budget left,
+    /// max_iterations, cannot hold that window);
     /// a fall below 1e-6 of the energy stops the descent in any case. (Measured in session 8, with
     /// the Sobolev metric throughout: on the 50 shared meshes up to 15k vertices, 1e-3 instead took
     /// 39% more iterations for a median 0.18% lower Cs and Ca lower by a median 0.001.)
