@@ -441,9 +441,12 @@ TEST(AuthalicMapTest, WithoutWorkAheadTheMetricIsFactoredInTurnAndTheMapIsTheSam
 TEST(AuthalicMapTest, ADescentFarFromAuthalicIsNotEndedByAStaleGaussNewtonMetric) {
     // The hedgehog's spikes stay squeezed. With the metric never refreshed on schedule, its
     // steps under the metric of iteration 21 shrink as the map moves away, and the energy's fall
-    // over the window dropped below the tolerance at iteration 119 (Ca 1.166, one update). The
+    // over the window dropped below the tolerance at iteration 100 (Ca 1.172, one update). The
     // end is judged on a fresh metric instead: updated there, and a whole window run on it
-    // before the descent may stop (219 iterations, five updates, Ca 1.146).
+    // before the descent may stop (181 iterations, five updates, Ca 1.157). (From session 19's
+    // start; with session 18's placements: 119 iterations and Ca 1.166 before, 219 and 1.146
+    // after.)
+    const int old_end = 100;
     const GenusZeroMesh mesh(test::hedgehog());
     AuthalicOptions o;
     o.area_target = 0.0;
@@ -451,16 +454,18 @@ TEST(AuthalicMapTest, ADescentFarFromAuthalicIsNotEndedByAStaleGaussNewtonMetric
     const AuthalicResult r = authalic_map(mesh, o);
     EXPECT_TRUE(r.converged) << r.stop_reason;
     EXPECT_GT(r.gauss_newton_updates, 1);
-    EXPECT_GE(r.iterations, 119 + o.window);
-    EXPECT_LT(r.final_metrics.area_distortion, 1.166);
+    EXPECT_GE(r.iterations, old_end + o.window);
+    EXPECT_LT(r.final_metrics.area_distortion, 1.17);
     EXPECT_TRUE(r.certificate.bijective());
-    // Where the budget cannot hold a window on the fresh metric, the descent ends where it did
-    // before the rule, converged, rather than spend the budget and end unconverged.
-    o.max_iterations = 119 + o.window - 1;
+    // Where the budget cannot hold a window on the fresh metric (the update at old_end + 1, its
+    // window to old_end + 1 + window), the descent ends where it did before the rule, converged,
+    // rather than spend the budget and end unconverged.
+    o.max_iterations = old_end + o.window;
     const AuthalicResult short_budget = authalic_map(mesh, o);
     EXPECT_TRUE(short_budget.converged) << short_budget.stop_reason;
-    EXPECT_EQ(short_budget.iterations, 119);
+    EXPECT_EQ(short_budget.iterations, old_end);
     EXPECT_EQ(short_budget.gauss_newton_updates, 1);
+    EXPECT_GT(short_budget.final_metrics.area_distortion, 1.17);
 }
 
 TEST(AuthalicMapTest, StepsThatWouldFoldAreRefusedAndTheMapStaysCertified) {

@@ -95,6 +95,36 @@ TEST(VertexFanTest, DescentLowersTheEnergyAndKeepsEveryFacePositive) {
     EXPECT_NEAR(q.norm(), 1.0, 1e-12);
 }
 
+TEST(VertexFanTest, DescentReachesTheFansMinimumInAFewStepsAndStopsThere) {
+    // Object areas 0.7-2 times the faces' spherical ones put the minimum 0.19 from the start.
+    // The quasi-Newton steps reach it in five (steepest descent, session 18's, was still 2.5e-4
+    // from it, its gradient 1.2e-3), and the descent then stops by itself: a budget of 1000
+    // steps ends at the same point.
+    Vertices points(7, 3);
+    points.row(0) << 0.0, 0.0, 1.0;
+    for (int i = 0; i < 6; ++i) {
+        points.row(1 + i) = from_angles(0.5, 2.0 * std::numbers::pi * i / 6.0).transpose();
+    }
+    VertexFan fan(points, 0.01);
+    set_ring(fan, 6, 1.0);
+    const Eigen::Vector3d p = points.row(0).transpose();
+    const double scale[6] = {1.0, 1.4, 2.0, 1.4, 1.0, 0.7};
+    for (int i = 0; i < 6; ++i) {
+        FanFace& f = fan.faces()[static_cast<std::size_t>(i)];
+        f.area =
+            spherical_triangle_area(p, points.row(f.b).transpose(), points.row(f.c).transpose()) *
+            scale[i];
+    }
+    const double area = fan.spherical_area(p);
+    const Eigen::Vector3d q = fan.descend(p, area, 5);
+    Eigen::Vector3d g;
+    EXPECT_LT(fan.value(q, &g, area), fan.value(p, nullptr, area));
+    EXPECT_LT(g.norm(), 1e-6);
+    EXPECT_GT((q - p).norm(), 0.1);
+    EXPECT_TRUE(fan.positive(q));
+    EXPECT_EQ(fan.descend(p, area, 1000), q);
+}
+
 TEST(VertexFanTest, KeepingTheWorstFaceRefusesStepsThatShrinkIt) {
     // The worst face (ratio 0.5) is outpulled by the three across from it (0.6 each), which
     // all want to grow: the plain descent lowers the worst ratio to raise theirs, and

@@ -53,7 +53,8 @@ struct ProgressiveMapOptions {
     /// Descent iterations at each level below the full mesh (the full mesh is left to the
     /// caller).
     int level_iterations = 50;
-    /// Descent steps on each vertex after it is put back.
+    /// Most descent steps (quasi-Newton, vertex_fan.h) on each vertex after it is put back; it
+    /// ends sooner where it has converged (6 steps on average on the shared meshes, 5 at 1M).
     int placement_steps = 10;
     /// A split whose fan keeps a face below this ratio of sphere to object area moves its ring
     /// too: `relax_sweeps` sweeps of `placement_steps` steps on each ring vertex's own fan. A

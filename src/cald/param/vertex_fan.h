@@ -3,7 +3,9 @@
 //
 // The faces around one vertex of a spherical map, and the descent of that vertex alone on their
 // authalic energy (authalic_energy.h): how the coarse-to-fine start (progressive_map.h) puts a
-// vertex back after a split and moves the ring of a squeezed one.
+// vertex back after a split and moves the ring of a squeezed one. The descent is BFGS
+// (Nocedal & Wright, Numerical Optimization, 2nd ed., ch. 6: eq. 6.17, the first pair scaling
+// as eq. 6.20) on the two coordinates of a gnomonic chart.
 //
 // Each step is refused if it folds a face (by the certificate's orientation test, bijectivity.h,
 // with the corners in the order the face stores them) or does not lower the energy, so a vertex
@@ -55,8 +57,9 @@ class VertexFan {
     /// stored corner order). Zero if none is found.
     [[nodiscard]] Eigen::Vector3d kernel_centre() const;
 
-    /// Up to `steps` descent steps from p, whose faces cover `area`; returns where it stopped
-    /// (p itself if p is not valid or no step lowers the energy). With `keep_worst`, a step
+    /// Up to `steps` quasi-Newton (BFGS) steps from p, whose faces cover `area`, ending sooner
+    /// where a step moves p by less than a thousandth of the fan's reach; returns where it
+    /// stopped (p itself if p is not valid or no step lowers the energy). With `keep_worst`, a step
     /// must not lower the smallest ratio of sphere to object area either: the energy grows
     /// only as log^2 of a face's ratio, so it may trade one squeezed face for many better ones.
     [[nodiscard]] Eigen::Vector3d descend(Eigen::Vector3d p, double area, int steps,
