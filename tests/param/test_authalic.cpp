@@ -440,13 +440,12 @@ TEST(AuthalicMapTest, WithoutWorkAheadTheMetricIsFactoredInTurnAndTheMapIsTheSam
 
 TEST(AuthalicMapTest, ADescentFarFromAuthalicIsNotEndedByAStaleGaussNewtonMetric) {
     // The hedgehog's spikes stay squeezed. With the metric never refreshed on schedule, its
-    // steps under the metric of iteration 21 shrink as the map moves away, and the energy's fall
-    // over the window dropped below the tolerance at iteration 100 (Ca 1.172, one update). The
+    // steps under the metric of iteration 81 shrink as the map moves away, and the energy's fall
+    // over the window dropped below the tolerance at iteration 122 (Ca 1.178, one update). The
     // end is judged on a fresh metric instead: updated there, and a whole window run on it
-    // before the descent may stop (181 iterations, five updates, Ca 1.157). (From session 19's
-    // start; with session 18's placements: 119 iterations and Ca 1.166 before, 219 and 1.146
-    // after.)
-    const int old_end = 100;
+    // before the descent may stop (257 iterations, eight updates, Ca 1.161). (From session 19's
+    // start; from session 18's: 119 iterations and Ca 1.166 before, 219 and 1.146 after.)
+    const int old_end = 122;
     const GenusZeroMesh mesh(test::hedgehog());
     AuthalicOptions o;
     o.area_target = 0.0;

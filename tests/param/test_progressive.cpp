@@ -72,8 +72,26 @@ TEST(ProgressiveMapTest, SameInputGivesTheSameMapBitForBit) {
     EXPECT_EQ(a.points, b.points);
 }
 
+TEST(ProgressiveMapTest, TheLevelsEndTwoGrowthStepsBelowTheFullMeshTheFirstOneStep) {
+    // Levels at 200, 400, 800, ... up to #V / 4; the first one up to #V / 2.
+    struct Case {
+        int subdivisions;
+        int vertices;
+        int levels;
+    };
+    for (const Case c : {Case{2, 162, 0}, Case{3, 642, 1}, Case{4, 2562, 2}, Case{5, 10242, 4}}) {
+        const GenusZeroMesh mesh(ellipsoid({2.0, 1.0, 0.5}, c.subdivisions));
+        ASSERT_EQ(mesh.mesh().num_vertices(), c.vertices);
+        ProgressiveMapOptions o;
+        o.level_iterations = 1;
+        const ProgressiveMap map = progressive_sphere_map(mesh, o);
+        EXPECT_EQ(map.levels, c.levels) << c.vertices << " vertices";
+        EXPECT_TRUE(map.certificate.bijective());
+    }
+}
+
 TEST(ProgressiveMapTest, LevelsPreparedAheadGiveTheSameMapAsLevelsMadeInTurn) {
-    // 2562 vertices: levels at 200, 400, 800 (and none within a doubling of the mesh).
+    // 2562 vertices: levels at 200 and 400 (and none within two doublings of the mesh).
     const GenusZeroMesh mesh(ellipsoid({2.0, 1.0, 0.5}, 4));
     ProgressiveMapOptions ahead, in_turn;
     in_turn.prepare_levels_ahead = false;
@@ -84,7 +102,7 @@ TEST(ProgressiveMapTest, LevelsPreparedAheadGiveTheSameMapAsLevelsMadeInTurn) {
     // One OpenMP thread makes them in turn too (AuthalicOptions::work_ahead).
     const ProgressiveMap c =
         test::with_threads(1, [&] { return progressive_sphere_map(mesh, ahead); });
-    EXPECT_EQ(a.levels, 3);
+    EXPECT_EQ(a.levels, 2);
     EXPECT_TRUE(a.levels_prepared_ahead);
     for (const ProgressiveMap* m : {&b, &c}) {
         EXPECT_FALSE(m->levels_prepared_ahead);

@@ -152,8 +152,11 @@ class Refiner {
         // The levels come where the mesh has grown by level_growth, which the collapses alone
         // decide: each one's mesh, energy and metric are made on a second thread during the
         // splits and the descent before it (async | deferred: with no thread, in get()).
-        // A level within one growth step of the full mesh is left to the caller's descent of the
-        // full mesh, which would redo its work (at 1M vertices it was a third of the start).
+        // A level within two growth steps of the full mesh is left to the caller's descent of
+        // the full mesh, which would redo its work: within one, at 1M vertices it was a third of
+        // the start; within two, the 410k level of the 1M hippocampus (its ordering,
+        // factorisation and descent) cost 10 s of a 33 s map and saved the final descent none of
+        // its 10 iterations (session 19).
         const std::vector<Eigen::Index> levels = level_sizes();
         std::size_t next = 0;
         std::future<PreparedLevel> prepared;
@@ -293,17 +296,20 @@ class Refiner {
     }
 
     /// The vertex counts at which levels are optimised: each first reached where the mesh has
-    /// grown by level_growth since the last, from first_level to #V / level_growth.
+    /// grown by level_growth since the last, from first_level to #V / level_growth^2 (the first
+    /// one to #V / level_growth; ProgressiveMapOptions::first_level says why).
     [[nodiscard]] std::vector<Eigen::Index> level_sizes() const {
         std::vector<Eigen::Index> sizes;
         double next_level = static_cast<double>(options_.first_level);
-        const double last_level = static_cast<double>(mesh_.num_vertices()) / options_.level_growth;
-        for (Eigen::Index n = splitter_.alive_vertices() + 1; static_cast<double>(n) <= last_level;
-             ++n) {
+        const double growth = options_.level_growth;
+        const auto full = static_cast<double>(mesh_.num_vertices());
+        for (Eigen::Index n = splitter_.alive_vertices() + 1;
+             static_cast<double>(n) <= full / growth; ++n) {
             const auto alive = static_cast<double>(n);
             if (alive >= next_level) {
+                if (!sizes.empty() && alive > full / (growth * growth)) break;
                 sizes.push_back(n);
-                while (next_level <= alive) next_level *= options_.level_growth;
+                while (next_level <= alive) next_level *= growth;
             }
         }
         return sizes;

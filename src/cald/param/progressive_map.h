@@ -47,7 +47,12 @@ namespace cald {
 struct ProgressiveMapOptions {
     double shape_weight = 0.01;  ///< mu of the energy (authalic_energy.h)
     /// The first level optimised as a whole, in vertices; then every `level_growth` (>= 1.1)
-    /// times more, up to the full mesh's vertices / level_growth.
+    /// times more, up to the full mesh's vertices / level_growth^2: the full mesh's descent
+    /// redoes a level's work closer to it (session 19: on 49 shared meshes up to 15k vertices
+    /// the same time, best of three, for 12% more final iterations; the 1M hippocampus 0.7x
+    /// the time, the same 10 final iterations). The first level comes up to the
+    /// full mesh's vertices / level_growth: on a mesh of a few hundred vertices it is the only
+    /// one, and cheap.
     Eigen::Index first_level = 200;
     double level_growth = 2.0;
     /// Descent iterations at each level below the full mesh (the full mesh is left to the
