@@ -441,11 +441,11 @@ TEST(AuthalicMapTest, WithoutWorkAheadTheMetricIsFactoredInTurnAndTheMapIsTheSam
 TEST(AuthalicMapTest, ADescentFarFromAuthalicIsNotEndedByAStaleGaussNewtonMetric) {
     // The hedgehog's spikes stay squeezed. With the metric never refreshed on schedule, its
     // steps under the metric of iteration 81 shrink as the map moves away, and the energy's fall
-    // over the window dropped below the tolerance at iteration 122 (Ca 1.178, one update). The
+    // over the window dropped below the tolerance at iteration 132 (Ca 1.177, one update). The
     // end is judged on a fresh metric instead: updated there, and a whole window run on it
-    // before the descent may stop (257 iterations, eight updates, Ca 1.161). (From session 19's
+    // before the descent may stop (297 iterations, eight updates, Ca 1.157). (From session 19's
     // start; from session 18's: 119 iterations and Ca 1.166 before, 219 and 1.146 after.)
-    const int old_end = 122;
+    const int old_end = 132;
     const GenusZeroMesh mesh(test::hedgehog());
     AuthalicOptions o;
     o.area_target = 0.0;

@@ -268,7 +268,9 @@ TEST(GaussNewtonMetricRealDataTest, TheKnightsLongDescentIsShort) {
     // (session 11's bench_map, Sobolev-only column); with the Gauss-Newton metric from iteration
     // 21 (the early change), 178 to 1.090 (session 13), where its stale metric's short steps
     // ended it; judged on a fresh metric (authalic.cpp), 487 to 1.029, the area target met in
-    // two rounds (session 18). (1.05 below: well short of the old end, with room for rounding.)
+    // two rounds (session 18). From session 19's start, 207 to 1.075: its two rounds reach
+    // 1.0355, short of the area target, and are undone (authalic.h). (1.085 below: short of the
+    // stale metric's end, 1.090.)
     const GenusZeroMesh mesh(
         read_mesh(*test::shared_data() / "meshes" / "knight_decimated_502v.off").mesh);
     const AuthalicResult r = authalic_map(mesh);
@@ -277,8 +279,8 @@ TEST(GaussNewtonMetricRealDataTest, TheKnightsLongDescentIsShort) {
     EXPECT_GT(r.gauss_newton_updates, 0);
     EXPECT_TRUE(r.certificate.bijective());
     EXPECT_EQ(r.final_metrics.flipped_triangles, 0u);
-    EXPECT_LT(r.final_metrics.area_distortion, 1.05);
-    EXPECT_LT(r.final_metrics.area_distortion_object_weighted, 1.05);
+    EXPECT_LT(r.final_metrics.area_distortion, 1.085);
+    EXPECT_LT(r.final_metrics.area_distortion_object_weighted, 1.085);
 }
 
 }  // namespace

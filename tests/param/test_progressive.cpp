@@ -187,6 +187,29 @@ TEST(ProgressiveMapTest, OutOfRangeOptionsAreRefused) {
                       std::string::npos);
         }
     }
+    o = ProgressiveMapOptions{};
+    o.placement_shape_weight = -0.1;
+    try {
+        (void)progressive_sphere_map(mesh, o);
+        FAIL() << "expected InvalidArgumentError";
+    } catch (const InvalidArgumentError& e) {
+        EXPECT_NE(std::string(e.what()).find("placement_shape_weight"), std::string::npos);
+    }
+}
+
+TEST(ProgressiveMapTest, ThePlacementsWeighAnglesByTheirOwnWeight) {
+    // The fans' angle weight is the placements' own: the map's weight alone (the energy of the
+    // levels' descents) leaves them as they were, and theirs moves them.
+    const GenusZeroMesh mesh(ellipsoid({2.0, 1.0, 0.5}, 3));
+    ProgressiveMapOptions o;
+    o.level_iterations = 0;
+    const ProgressiveMap base = progressive_sphere_map(mesh, o);
+    ProgressiveMapOptions other_map_weight = o;
+    other_map_weight.shape_weight = 0.5;
+    EXPECT_EQ(progressive_sphere_map(mesh, other_map_weight).points, base.points);
+    ProgressiveMapOptions other_placement_weight = o;
+    other_placement_weight.placement_shape_weight = 0.01;
+    EXPECT_NE(progressive_sphere_map(mesh, other_placement_weight).points, base.points);
 }
 
 /// The smallest ratio of sphere to object area over the faces (object scaled to 4 pi).

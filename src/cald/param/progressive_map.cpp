@@ -138,7 +138,7 @@ class Refiner {
           options_(options),
           splitter_(hierarchy),
           points_(Vertices::Zero(mesh.mesh().num_vertices(), 3)),
-          fan_(points_, options.shape_weight),
+          fan_(points_, options.placement_shape_weight),
           factory_(mesh_, hierarchy, options.shape_weight) {}
     Refiner(const Refiner&) = delete;  // fan_ points into points_
     Refiner& operator=(const Refiner&) = delete;
@@ -524,7 +524,8 @@ class Refiner {
         placements_.resize(batch_.size());
         // A fan per thread, for as many as OpenMP may start now (the count can change).
         for (auto t = static_cast<int>(thread_fans_.size()); t < omp_get_max_threads(); ++t) {
-            thread_fans_.push_back(std::make_unique<VertexFan>(points_, options_.shape_weight));
+            thread_fans_.push_back(
+                std::make_unique<VertexFan>(points_, options_.placement_shape_weight));
             thread_ids_.emplace_back();
         }
 #pragma omp parallel for schedule(dynamic, 4)
@@ -667,8 +668,10 @@ ProgressiveMap progressive_sphere_map(const GenusZeroMesh& mesh,
     const auto refuse = [](const std::string& what) {
         throw InvalidArgumentError("progressive_sphere_map: " + what);
     };
-    if (!(options.shape_weight >= 0.0)) {
-        refuse("shape_weight must be >= 0, not " + std::to_string(options.shape_weight));
+    if (!(options.shape_weight >= 0.0) || !(options.placement_shape_weight >= 0.0)) {
+        refuse("shape_weight and placement_shape_weight must be >= 0, not " +
+               std::to_string(options.shape_weight) + " and " +
+               std::to_string(options.placement_shape_weight));
     }
     if (options.first_level < 4) {
         refuse("first_level must be >= 4, not " + std::to_string(options.first_level));

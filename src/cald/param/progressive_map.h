@@ -58,6 +58,14 @@ struct ProgressiveMapOptions {
     /// Descent iterations at each level below the full mesh (the full mesh is left to the
     /// caller).
     int level_iterations = 50;
+    /// The weight of the angle term in the energy of a vertex's fan, where it is put back and
+    /// where its ring moves (the map's own is shape_weight). Each vertex goes to its fan's
+    /// minimum, and with the map's weight, 0.01, that minimum skews the faces to match their
+    /// areas: the 776k-vertex brain's start had Cs 1.66, against 1.37 from the 10 steepest-descent
+    /// steps of session 18 that stopped short of it, and its final descent ran past 300
+    /// iterations (0.03: 155 iterations to Cs 1.62); with 0.05, 72 iterations, with 0.1, 102, both
+    /// to Cs 1.345 (session 18: 132). 0.1 keeps a margin from that edge.
+    double placement_shape_weight = 0.1;
     /// Most descent steps (quasi-Newton, vertex_fan.h) on each vertex after it is put back; it
     /// ends sooner where it has converged (6 steps on average on the shared meshes, 5 at 1M).
     int placement_steps = 10;
