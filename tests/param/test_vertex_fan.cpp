@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -34,6 +35,27 @@ void set_ring(VertexFan& fan, int ring_size, double area) {
 
 Eigen::Vector3d from_angles(double theta, double phi) {
     return {std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)};
+}
+
+/// Row 0 at the north pole, rows 1..6 a regular ring at colatitude 0.5.
+Vertices ring_round_the_pole() {
+    Vertices points(7, 3);
+    points.row(0) << 0.0, 0.0, 1.0;
+    for (int i = 0; i < 6; ++i) {
+        points.row(1 + i) = from_angles(0.5, 2.0 * std::numbers::pi * i / 6.0).transpose();
+    }
+    return points;
+}
+
+/// Each face's object area: its spherical area at p times factor[i].
+void scale_object_areas(VertexFan& fan, const Vertices& points, const Eigen::Vector3d& p,
+                        const std::array<double, 6>& factor) {
+    for (int i = 0; i < 6; ++i) {
+        FanFace& f = fan.faces()[static_cast<std::size_t>(i)];
+        f.area =
+            spherical_triangle_area(p, points.row(f.b).transpose(), points.row(f.c).transpose()) *
+            factor[static_cast<std::size_t>(i)];
+    }
 }
 
 TEST(VertexFanTest, KernelCentreOfARegularRingIsItsAxis) {
@@ -100,21 +122,11 @@ TEST(VertexFanTest, DescentReachesTheFansMinimumInAFewStepsAndStopsThere) {
     // The quasi-Newton steps reach it in five (steepest descent, session 18's, was still 2.5e-4
     // from it, its gradient 1.2e-3), and the descent then stops by itself: a budget of 1000
     // steps ends at the same point.
-    Vertices points(7, 3);
-    points.row(0) << 0.0, 0.0, 1.0;
-    for (int i = 0; i < 6; ++i) {
-        points.row(1 + i) = from_angles(0.5, 2.0 * std::numbers::pi * i / 6.0).transpose();
-    }
+    const Vertices points = ring_round_the_pole();
     VertexFan fan(points, 0.01);
     set_ring(fan, 6, 1.0);
     const Eigen::Vector3d p = points.row(0).transpose();
-    const double scale[6] = {1.0, 1.4, 2.0, 1.4, 1.0, 0.7};
-    for (int i = 0; i < 6; ++i) {
-        FanFace& f = fan.faces()[static_cast<std::size_t>(i)];
-        f.area =
-            spherical_triangle_area(p, points.row(f.b).transpose(), points.row(f.c).transpose()) *
-            scale[i];
-    }
+    scale_object_areas(fan, points, p, {1.0, 1.4, 2.0, 1.4, 1.0, 0.7});
     const double area = fan.spherical_area(p);
     const Eigen::Vector3d q = fan.descend(p, area, 5);
     Eigen::Vector3d g;
@@ -129,21 +141,12 @@ TEST(VertexFanTest, KeepingTheWorstFaceRefusesStepsThatShrinkIt) {
     // The worst face (ratio 0.5) is outpulled by the three across from it (0.6 each), which
     // all want to grow: the plain descent lowers the worst ratio to raise theirs, and
     // keep_worst stops there.
-    Vertices points(7, 3);
-    points.row(0) << 0.0, 0.0, 1.0;
-    for (int i = 0; i < 6; ++i) {
-        points.row(1 + i) = from_angles(0.5, 2.0 * std::numbers::pi * i / 6.0).transpose();
-    }
+    const Vertices points = ring_round_the_pole();
     VertexFan fan(points, 0.0);
     set_ring(fan, 6, 1.0);
     const Eigen::Vector3d p = points.row(0).transpose();
-    const double ratio[6] = {0.5, 1.0, 0.6, 0.6, 0.6, 1.0};
-    for (int i = 0; i < 6; ++i) {
-        FanFace& f = fan.faces()[static_cast<std::size_t>(i)];
-        f.area =
-            spherical_triangle_area(p, points.row(f.b).transpose(), points.row(f.c).transpose()) /
-            ratio[i];
-    }
+    // Sphere to object area ratios 0.5, 1, 0.6, 0.6, 0.6, 1.
+    scale_object_areas(fan, points, p, {1.0 / 0.5, 1.0, 1.0 / 0.6, 1.0 / 0.6, 1.0 / 0.6, 1.0});
     const double area = fan.spherical_area(p);
     const double worst = fan.worst_ratio(p);
     ASSERT_NEAR(worst, 0.5, 1e-12);

@@ -139,7 +139,8 @@ struct AuthalicOptions {
     int area_target_rounds = 2;
     AuthalicStart start_method = AuthalicStart::progressive;
     TutteMapOptions start;
-    /// Options of the progressive start (its shape_weight is this shape_weight).
+    /// Options of the progressive start (its shape_weight, the levels' descents', is this
+    /// shape_weight; its placement_shape_weight, the placements', is its own).
     ProgressiveMapOptions progressive;
     /// authalic_map factors the full mesh's metric on a second thread while the start is
     /// built (and the progressive start prepares its levels on one, prepare_levels_ahead), but

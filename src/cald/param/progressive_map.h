@@ -17,9 +17,10 @@
 //    positive; if it does not, or leaves a face squeezed (below relax_ratio of its share of
 //    the sphere), the centre of the ring's kernel (vertex_fan.h) replaces it where that has the
 //    lower energy (on the coarse levels the centroid can fall on u itself); failing both, v
-//    goes to a point in the wedge found by halving the distance from u. Then a few descent
-//    steps of the authalic energy of v's faces (authalic_energy.h) centre it, each step refused
-//    if it would fold one. If a face of v is still squeezed, v's ring vertices and v move the
+//    goes to a point in the wedge found by halving the distance from u. Then a few quasi-Newton
+//    steps of the authalic energy of v's faces (authalic_energy.h; its angle weight is
+//    placement_shape_weight) take it to their minimum, each step refused if it folds one.
+//    If a face of v is still squeezed, v's ring vertices and v move the
 //    same way on their own faces, each step also refused if it lowers the smallest area ratio
 //    of the faces it moves (the energy, only log^2 in that ratio, would trade one squeezed face
 //    for several better ones): a squeeze left in place compounds with every split inside it.
@@ -32,8 +33,9 @@
 //    ones are undone, and it is settled alone. Each placement reads only its ring, which no other
 //    in the batch writes, so the map is the one-at-a-time map, bit for bit.
 // 4. Whenever the mesh has grown by `level_growth`, the whole level is optimised by the authalic
-//    descent (authalic.h), which keeps the certificate at every step; the level within one
-//    growth step of the full mesh is left to the caller's descent of the full mesh.
+//    descent (authalic.h), which keeps the certificate at every step; the levels within two
+//    growth steps of the full mesh (the first level: within one) are left to the caller's
+//    descent of the full mesh.
 // So the map is a bijection at every split, and the result carries the certificate of
 // bijectivity.h without any embedding whose rounding could crowd a limb below double precision.
 

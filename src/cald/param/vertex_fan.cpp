@@ -120,7 +120,8 @@ Eigen::Vector3d VertexFan::descend(Eigen::Vector3d p, double area, int steps,
         // than the energy has, and only a step below the face's height, 60 halvings down,
         // would pass. Folding trials are infinite and halved.
         // With keep_worst, the first trial that lowers the energy but also the worst ratio
-        // ends the descent.
+        // ends the descent (conservative: a steepest-descent trial from there might not lower
+        // it; not tried).
         // Each trial's gradient comes with its energy: most first trials are accepted.
         bool moved = false, lowers_worst = false;
         Eigen::Vector3d gq;
