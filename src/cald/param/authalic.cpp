@@ -13,9 +13,6 @@
 #include <numbers>
 #include <string>
 #include <thread>
-#if defined(__GLIBC__)
-#include <malloc.h>  // malloc_trim
-#endif
 
 #include "cald/core/errors.h"
 #include "cald/core/geometry.h"
@@ -210,14 +207,10 @@ AuthalicResult authalic_map(const GenusZeroMesh& mesh, const AuthalicOptions& op
     auto metric = std::async(param_detail::ahead_or_in_turn(ahead), [&] {
         param_detail::FactoredMetric m = param_detail::factor_sobolev_metric(
             object, energy.object_areas(), options.preconditioner_shift, "authalic_map");
-#if defined(__GLIBC__)
         // On a thread of its own, the factorisation's temporaries (the ordering's graphs, the
         // assembly) were freed in that thread's malloc arena, which the descent's thread does
-        // not draw on. malloc_trim hands the free pages of every arena back to the system, so
-        // they are not counted twice (1M vertices: peak RSS 2188 -> 1942 MiB). In turn, they
-        // are the descent's thread's to reuse.
-        if (std::this_thread::get_id() != caller) malloc_trim(0);
-#endif
+        // not draw on (threads.h). In turn, they are the descent's thread's to reuse.
+        if (std::this_thread::get_id() != caller) param_detail::trim_free_memory();
         return m;
     });
     Vertices x;

@@ -19,9 +19,6 @@
 #include <vector>
 
 #include <omp.h>
-#if defined(__GLIBC__)
-#include <malloc.h>  // malloc_trim
-#endif
 
 #include "cald/core/check.h"
 #include "cald/core/collapse_hierarchy.h"
@@ -101,12 +98,10 @@ class LevelFactory {
     PreparedLevel make(Eigen::Index vertices) {
         while (splitter_.alive_vertices() < vertices) (void)splitter_.split();
         PreparedLevel level = prepare(splitter_);
-#if defined(__GLIBC__)
         // On a thread of its own, the factorisation's temporaries were freed in that thread's
-        // arena, which the splits' thread does not draw on (authalic.cpp); made in turn, they
-        // are the splits' thread's to reuse.
-        if (std::this_thread::get_id() != owner_) malloc_trim(0);
-#endif
+        // arena, which the splits' thread does not draw on (threads.h); made in turn, they are
+        // the splits' thread's to reuse.
+        if (std::this_thread::get_id() != owner_) param_detail::trim_free_memory();
         return level;
     }
 

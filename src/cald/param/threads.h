@@ -6,6 +6,9 @@
 
 #include <chrono>
 #include <future>
+#if defined(__GLIBC__)
+#include <malloc.h>  // malloc_trim
+#endif
 
 namespace cald::param_detail {
 
@@ -30,6 +33,18 @@ inline std::launch ahead_or_in_turn(bool ahead) {
 template <class T>
 bool runs_ahead(const std::future<T>& f) {
     return f.wait_for(std::chrono::seconds(0)) != std::future_status::deferred;
+}
+
+/// Hands the free pages of every malloc arena back to the system (glibc's malloc_trim), for work
+/// that ran on a thread of its own: its temporaries were freed in that thread's arena, which the
+/// caller's thread does not draw on, and would otherwise be counted twice (1M vertices: peak RSS
+/// 2188 -> 1942 MiB). Nothing elsewhere, nor under AddressSanitizer, whose allocator stands in
+/// for glibc's: there glibc's arenas are set up by the first malloc_trim, and two threads' first
+/// calls at once race in that set-up (a SEGV in glibc's mtrim, seen in CI in session 19).
+inline void trim_free_memory() {
+#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
+    malloc_trim(0);
+#endif
 }
 
 }  // namespace cald::param_detail
