@@ -88,10 +88,12 @@ Eigen::Vector3d VertexFan::descend(Eigen::Vector3d p, double area, int steps,
     const Eigen::Vector3d e1 = p0.unitOrthogonal(), e2 = p0.cross(e1);
     // The chart's gradient: the tangent gradient g at q = chart(x), times dq/dx, which is the
     // projection of E onto q's tangent plane over |p0 + E x|.
+    const auto lift = [&](const Eigen::Vector2d& x) -> Eigen::Vector3d {
+        return p0 + x.x() * e1 + x.y() * e2;  // on the tangent plane; normalised, on the sphere
+    };
     const auto chart_gradient = [&](const Eigen::Vector2d& x,
                                     const Eigen::Vector3d& gq) -> Eigen::Vector2d {
-        const double r = (p0 + x.x() * e1 + x.y() * e2).norm();
-        return Eigen::Vector2d(e1.dot(gq), e2.dot(gq)) / r;
+        return Eigen::Vector2d(e1.dot(gq), e2.dot(gq)) / lift(x).norm();
     };
     Eigen::Vector2d x = Eigen::Vector2d::Zero();
     Eigen::Vector2d gx = chart_gradient(x, g);
@@ -129,7 +131,7 @@ Eigen::Vector3d VertexFan::descend(Eigen::Vector3d p, double area, int steps,
         double eq = 0.0;
         for (int halving = 0; halving < 80; ++halving, d *= 0.5) {
             const Eigen::Vector2d xq = x + d;
-            const Eigen::Vector3d q = (p0 + xq.x() * e1 + xq.y() * e2).normalized();
+            const Eigen::Vector3d q = lift(xq).normalized();
             eq = value(q, &gq, area);
             if (!(eq < e) || !positive(q)) continue;
             const double worst_q = keep_worst ? worst_ratio(q) : 0.0;
